@@ -1,0 +1,342 @@
+"""Typed coefficient sets of the 1987 model, their units and their files.
+
+A file stores a set in its own units (the paper's tables use kN, degrees and percent) and says so in
+its ``[units]`` table; :func:`read` converts to SI once, so every equation in :mod:`tyre.mf87` works
+in N, rad and the dimensionless slip ratio. :func:`write` converts back.
+
+Fields are plain floats for a tyre read from a file; they may also be numpy arrays (a batch of
+hypothetical tyres, broadcasting against the slips) or CasADi symbols (sensitivities).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tyre.errors import TyreError
+
+DEG = math.pi / 180.0
+
+# unit name -> value of one such unit in SI
+_UNITS = {
+    "load": {"N": 1.0, "kN": 1000.0},
+    "slip_angle": {"rad": 1.0, "deg": DEG},
+    "slip_ratio": {"1": 1.0, "percent": 0.01},
+    "camber": {"rad": 1.0, "deg": DEG},
+    "force": {"N": 1.0, "kN": 1000.0},
+    "moment": {"N m": 1.0, "kN m": 1000.0},
+}
+PAPER_UNITS = {"load": "kN", "slip_angle": "deg", "slip_ratio": "percent", "camber": "deg",
+               "force": "N", "moment": "N m"}
+SI_UNITS = {"load": "N", "slip_angle": "rad", "slip_ratio": "1", "camber": "rad",
+            "force": "N", "moment": "N m"}
+
+SIN_ATAN = "sin_atan"   # eq. (7): BCD = a3 sin(a4 arctan(a5 Fz))
+EXPONENTIAL = "exp"     # eq. (8): BCD = (a3 Fz^2 + a4 Fz) exp(-a5 Fz)
+
+
+@dataclass(frozen=True)
+class Characteristic:
+    """One pure-slip characteristic (Fy, Mz or Fx) of the appendix, in SI.
+
+    With Fz in N, slip in rad (Fy, Mz) or as a ratio (Fx), camber gamma in rad:
+      D   = a1 Fz^2 + a2 Fz                            [N or N m]            eq. (6)
+      BCD = a3 sin(a4 arctan(a5 Fz))   (stiffness_law "sin_atan", Fy)    eq. (7)
+          = (a3 Fz^2 + a4 Fz) exp(-a5 Fz)   ("exp", Mz and Fx)          eq. (8)
+      B   = BCD / (C D) * (1 - a12 |gamma|)                              eqs. (10), (13)
+      E   = (a6 Fz^2 + a7 Fz + a8) / (1 - a13 |gamma|)                   eq. (11)
+      dSh = a9 gamma [rad],  dSv = (a10 Fz^2 + a11 Fz) gamma             eq. (12)
+    """
+
+    C: float
+    a1: float
+    a2: float
+    a3: float
+    a4: float
+    a5: float
+    a6: float
+    a7: float
+    a8: float
+    a9: float = 0.0
+    a10: float = 0.0
+    a11: float = 0.0
+    a12: float = 0.0
+    a13: float = 0.0
+    stiffness_law: str = EXPONENTIAL
+
+
+@dataclass(frozen=True)
+class CombinedSlip:
+    """Parameters of the combined cornering-and-braking model (eqs. 14-30), SI.
+
+    The paper gives no values; the defaults are physically plausible choices:
+
+    * ``longitudinal_force_sensitivity_per_n`` (beta of eq. 27, 1/N): the side-force stiffness
+      factor becomes B (1 - beta Fx). Default 2.5e-5 1/N: braking at Fx = -3 kN stiffens the
+      side-force curve by 7.5 %, the order of the rise seen in the paper's Figs. 19-22.
+    * ``lateral_carcass_stiffness_n_per_m`` and ``longitudinal_carcass_stiffness_n_per_m``
+      (C_cy, C_cx of eq. 30). Defaults 150 kN/m and 400 kN/m: the range given for passenger-car
+      tyres by Pacejka, Tire and Vehicle Dynamics (3rd ed., 2012), ch. 5 and ch. 9 (lateral
+      carcass stiffness 100-200 kN/m, longitudinal 2-3 times that).
+    * ``direction_factor_centre`` and ``direction_factor_exponent`` shape the direction factor
+      eps_d(sigma*) = 1 + (sigma_ym/sigma_xm - 1) w,  w = q^p / (1 + q^p),  q = sigma*/centre,
+      p = exponent: 1 at small sigma* (eqs. 21-22), sigma_ym/sigma_xm at large sigma*
+      (eqs. 23-24), monotone in between, smooth (p = 2 is a rational function of the slips).
+      The paper derives eps_d from measurements (Figs. 17-18); centre 1 places the transition
+      at the peak of the normalized basic curves, where partial gives way to total sliding.
+    """
+
+    longitudinal_force_sensitivity_per_n: float = 2.5e-5
+    lateral_carcass_stiffness_n_per_m: float = 150e3
+    longitudinal_carcass_stiffness_n_per_m: float = 400e3
+    direction_factor_centre: float = 1.0
+    direction_factor_exponent: float = 2.0
+
+    @property
+    def carcass_compliance_difference_m_per_n(self):
+        """s = 1/C_cy - 1/C_cx of eq. (30), m/N."""
+        return (1.0 / self.lateral_carcass_stiffness_n_per_m
+                - 1.0 / self.longitudinal_carcass_stiffness_n_per_m)
+
+
+@dataclass(frozen=True)
+class Validity:
+    """Where the set may be evaluated: wheel load (N) and camber magnitude (rad)."""
+
+    load_min_n: float = 0.0
+    load_max_n: float = 10e3
+    camber_max_rad: float = 10.0 * DEG
+
+
+@dataclass(frozen=True)
+class MF87Coefficients:
+    """A complete 1987 Magic Formula tyre in SI: three characteristics and the combined model."""
+
+    side_force: Characteristic
+    aligning_torque: Characteristic
+    brake_force: Characteristic
+    combined: CombinedSlip = field(default_factory=CombinedSlip)
+    validity: Validity = field(default_factory=Validity)
+    name: str = "unnamed"
+    description: str = ""
+    source: str = ""
+
+    def replace(self, **changes) -> "MF87Coefficients":
+        return dataclasses.replace(self, **changes)
+
+
+# --------------------------------------------------------------------------- units
+
+
+def _scales(units: dict, where: str) -> dict:
+    scales = {}
+    for quantity, table in _UNITS.items():
+        unit = units.get(quantity, SI_UNITS[quantity])
+        if unit not in table:
+            raise TyreError(f"{where}: [units] {quantity} = {unit!r} is not known; "
+                            f"expected one of {sorted(table)}")
+        scales[quantity] = table[unit]
+    return scales
+
+
+def _characteristic_scales(kind: str, s: dict) -> dict:
+    """Factor that turns each file coefficient into SI (multiply)."""
+    L = s["load"]
+    out_unit = s["moment"] if kind == "aligning_torque" else s["force"]
+    slip = s["slip_ratio"] if kind == "brake_force" else s["slip_angle"]
+    cam = s["camber"]
+    law = SIN_ATAN if kind == "side_force" else EXPONENTIAL
+    f = {"C": 1.0, "a1": out_unit / L**2, "a2": out_unit / L,
+         "a6": 1.0 / L**2, "a7": 1.0 / L, "a8": 1.0,
+         "a9": slip / cam, "a10": out_unit / (L**2 * cam), "a11": out_unit / (L * cam),
+         "a12": 1.0 / cam, "a13": 1.0 / cam}
+    if law == SIN_ATAN:
+        f.update(a3=out_unit / slip, a4=1.0, a5=1.0 / L)
+    else:
+        f.update(a3=out_unit / (slip * L**2), a4=out_unit / (slip * L), a5=1.0 / L)
+    return f
+
+
+_CHARACTERISTICS = ("side_force", "aligning_torque", "brake_force")
+_CAMBER_KEYS = ("a9", "a10", "a11", "a12", "a13")
+_COMBINED_KEYS = {  # file key -> (field, SI factor given the scales)
+    "longitudinal_force_sensitivity_per_kn": ("longitudinal_force_sensitivity_per_n", 1e-3),
+    "longitudinal_force_sensitivity_per_n": ("longitudinal_force_sensitivity_per_n", 1.0),
+    "lateral_carcass_stiffness_kn_per_m": ("lateral_carcass_stiffness_n_per_m", 1e3),
+    "lateral_carcass_stiffness_n_per_m": ("lateral_carcass_stiffness_n_per_m", 1.0),
+    "longitudinal_carcass_stiffness_kn_per_m": ("longitudinal_carcass_stiffness_n_per_m", 1e3),
+    "longitudinal_carcass_stiffness_n_per_m": ("longitudinal_carcass_stiffness_n_per_m", 1.0),
+    "direction_factor_centre": ("direction_factor_centre", 1.0),
+    "direction_factor_exponent": ("direction_factor_exponent", 1.0),
+}
+
+
+def _number(value, where: str, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise TyreError(f"{where}: {key} = {value!r} is not a finite number")
+    return float(value)
+
+
+def from_dict(data: dict, where: str = "<dict>") -> MF87Coefficients:
+    """Build a set from the parsed contents of a coefficient file (see tyre/data/bakker1987.toml)."""
+    template = data.get("template")
+    if template != "MF87":
+        raise TyreError(f"{where}: template = {template!r}; expected \"MF87\"")
+    known = {"template", "name", "description", "source", "units", "combined", "validity",
+             *_CHARACTERISTICS}
+    for key in data:
+        if key not in known:
+            raise TyreError(f"{where}: unknown key {key!r}; expected one of {sorted(known)}")
+    s = _scales(data.get("units", {}), where)
+    chars = {}
+    for kind in _CHARACTERISTICS:
+        if kind not in data:
+            raise TyreError(f"{where}: missing table [{kind}]")
+        table = data[kind]
+        factors = _characteristic_scales(kind, s)
+        allowed = set(factors) - (set(_CAMBER_KEYS) if kind == "brake_force" else set())
+        for key in table:
+            if key not in allowed:
+                raise TyreError(f"{where}: [{kind}] has unknown key {key!r}; "
+                                f"expected {sorted(allowed)}")
+        values = {}
+        for key in ("C", "a1", "a2", "a3", "a4", "a5", "a6", "a7", "a8"):
+            if key not in table:
+                raise TyreError(f"{where}: [{kind}] is missing {key}")
+            values[key] = _number(table[key], where, f"[{kind}] {key}") * factors[key]
+        for key in _CAMBER_KEYS:
+            if key in table:
+                values[key] = _number(table[key], where, f"[{kind}] {key}") * factors[key]
+        law = SIN_ATAN if kind == "side_force" else EXPONENTIAL
+        chars[kind] = Characteristic(stiffness_law=law, **values)
+    combined = {}
+    for key, value in data.get("combined", {}).items():
+        if key not in _COMBINED_KEYS:
+            raise TyreError(f"{where}: [combined] has unknown key {key!r}; "
+                            f"expected {sorted(_COMBINED_KEYS)}")
+        name, factor = _COMBINED_KEYS[key]
+        combined[name] = _number(value, where, f"[combined] {key}") * factor
+    validity = {}
+    for key, value in data.get("validity", {}).items():
+        scale = {"load_min": ("load_min_n", s["load"]), "load_max": ("load_max_n", s["load"]),
+                 "camber_max": ("camber_max_rad", s["camber"])}
+        if key not in scale:
+            raise TyreError(f"{where}: [validity] has unknown key {key!r}; "
+                            f"expected load_min, load_max, camber_max")
+        name, factor = scale[key]
+        validity[name] = _number(value, where, f"[validity] {key}") * factor
+    coefficients = MF87Coefficients(
+        side_force=chars["side_force"], aligning_torque=chars["aligning_torque"],
+        brake_force=chars["brake_force"], combined=CombinedSlip(**combined),
+        validity=Validity(**validity), name=str(data.get("name", Path(where).stem)),
+        description=str(data.get("description", "")), source=str(data.get("source", "")))
+    check(coefficients, where)
+    return coefficients
+
+
+def read(path: str | Path) -> MF87Coefficients:
+    path = Path(path)
+    try:
+        with open(path, "rb") as handle:
+            data = tomllib.load(handle)
+    except FileNotFoundError:
+        raise TyreError(f"{path}: no such coefficient file") from None
+    except tomllib.TOMLDecodeError as error:
+        raise TyreError(f"{path}: not valid TOML: {error}") from None
+    return from_dict(data, str(path))
+
+
+def to_dict(c: MF87Coefficients, units: dict | None = None) -> dict:
+    """The file contents of a set, in ``units`` (the paper's by default)."""
+    units = dict(PAPER_UNITS if units is None else units)
+    s = _scales(units, "to_dict")
+    data = {"template": "MF87", "name": c.name, "description": c.description,
+            "source": c.source, "units": units}
+    for kind in _CHARACTERISTICS:
+        char = getattr(c, kind)
+        factors = _characteristic_scales(kind, s)
+        keys = ["C"] + [f"a{i}" for i in range(1, 9)]
+        if kind != "brake_force":
+            keys += list(_CAMBER_KEYS)
+        data[kind] = {k: float(getattr(char, k)) / factors[k] for k in keys}
+    cs = c.combined
+    data["combined"] = {
+        "longitudinal_force_sensitivity_per_kn": cs.longitudinal_force_sensitivity_per_n * 1e3,
+        "lateral_carcass_stiffness_kn_per_m": cs.lateral_carcass_stiffness_n_per_m / 1e3,
+        "longitudinal_carcass_stiffness_kn_per_m": cs.longitudinal_carcass_stiffness_n_per_m / 1e3,
+        "direction_factor_centre": cs.direction_factor_centre,
+        "direction_factor_exponent": cs.direction_factor_exponent,
+    }
+    data["validity"] = {"load_min": c.validity.load_min_n / s["load"],
+                        "load_max": c.validity.load_max_n / s["load"],
+                        "camber_max": c.validity.camber_max_rad / s["camber"]}
+    return data
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return repr(float(value))
+
+
+def dumps(c: MF87Coefficients, units: dict | None = None) -> str:
+    data = to_dict(c, units)
+    lines = []
+    for key, value in data.items():
+        if not isinstance(value, dict):
+            lines.append(f"{key} = {_toml_value(value)}")
+    for key, value in data.items():
+        if isinstance(value, dict):
+            lines.append(f"\n[{key}]")
+            lines.extend(f"{k} = {_toml_value(v)}" for k, v in value.items())
+    return "\n".join(lines) + "\n"
+
+
+def write(c: MF87Coefficients, path: str | Path, units: dict | None = None) -> Path:
+    path = Path(path)
+    path.write_text(dumps(c, units))
+    return path
+
+
+def check(c: MF87Coefficients, where: str = "coefficients") -> None:
+    """Reject a set whose formula breaks down inside its validity range (numeric sets only)."""
+    from tyre import mf87  # the laws live there; imported late to keep this module data-only
+
+    v = c.validity
+    if not (0.0 <= v.load_min_n < v.load_max_n):
+        raise TyreError(f"{where}: validity load range [{v.load_min_n}, {v.load_max_n}] N "
+                        f"is empty or negative")
+    loads = [v.load_min_n + (v.load_max_n - v.load_min_n) * i / 40 for i in range(41)]
+    loads = [max(fz, 100.0) for fz in loads]
+    for kind in _CHARACTERISTICS:
+        char = getattr(c, kind)
+        if not char.C > 0:
+            raise TyreError(f"{where}: [{kind}] C = {char.C}; expected C > 0")
+        for fz in loads:
+            for gamma in (0.0, v.camber_max_rad):
+                B, C, D, E = mf87.load_laws(char, fz, gamma if kind != "brake_force" else 0.0)[:4]
+                sign = -1.0 if kind == "aligning_torque" else 1.0
+                if not (sign * D > 0 and sign * B * C * D > 0 and E < 1.0 and B > 0):
+                    raise TyreError(
+                        f"{where}: [{kind}] gives D = {D:.4g}, BCD = {B * C * D:.4g}, "
+                        f"E = {E:.4g} at Fz = {fz:.0f} N, camber {gamma / DEG:.1f} deg; expected "
+                        f"{'D < 0, BCD < 0' if sign < 0 else 'D > 0, BCD > 0'}, B > 0 and E < 1 "
+                        f"over the validity range (shrink [validity] or correct the coefficient)")
+    for kind in ("side_force", "brake_force"):
+        if not getattr(c, kind).C > 1.0:
+            raise TyreError(f"{where}: [{kind}] C = {getattr(c, kind).C}; the combined-slip model "
+                            f"needs a peak, C > 1")
+    if not c.side_force.C < 2.0:
+        raise TyreError(f"{where}: [side_force] C = {c.side_force.C}; expected 1 < C < 2 so that "
+                        f"the side force keeps its sign at large slip")
+    cs = c.combined
+    for name in ("lateral_carcass_stiffness_n_per_m", "longitudinal_carcass_stiffness_n_per_m",
+                 "direction_factor_centre", "direction_factor_exponent"):
+        if not getattr(cs, name) > 0:
+            raise TyreError(f"{where}: [combined] {name} = {getattr(cs, name)}; expected > 0")
+    if not cs.longitudinal_force_sensitivity_per_n >= 0:
+        raise TyreError(f"{where}: [combined] beta = {cs.longitudinal_force_sensitivity_per_n} "
+                        f"1/N; expected >= 0")

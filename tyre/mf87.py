@@ -1,0 +1,197 @@
+"""The 1987 Magic Formula tyre model (Bakker, Nyborg & Pacejka, SAE 870421), in SI.
+
+Axes and signs (DESIGN.md, the paper's eqs. 16-17, ISO-W): x forward in the wheel plane, y to the
+left, z up. tan(alpha) = -V_sy/V_x, so positive alpha gives positive Fy; kappa = -V_sx/V_x, negative
+when braking, so a braked wheel has Fx < 0; Mz = -t Fy with a positive trail. Camber gamma is
+positive when the top of the wheel leans towards +y (to the left, seen from behind): with Table 3
+(a11 > 0) positive gamma then gives a positive camber force, i.e. the force points the way the
+wheel leans, as camber thrust does.
+
+Every function takes its elementary functions from a backend namespace (:mod:`tyre.backend`), so the
+same source evaluates floats, numpy arrays and CasADi expressions.
+
+Treatments the paper leaves open, each stated once here:
+
+* **Driving slip.** The brake-force formula is extended to kappa > 0 through the theoretical slip
+  of eq. (16), sigma_x = -kappa/(1+kappa): one basic curve Fx0(sigma) serves braking and driving,
+  as the brush model implies. Braking is exactly the printed formula; a driving slip kappa acts
+  as the braking slip kappa/(1+2 kappa) with the sign of kappa, so driving peaks at the same
+  force but at a larger slip ratio (kappa_m/(1-2 kappa_m)). The slope at kappa = 0 is
+  continuous (BCD on both sides).
+* **Lifted wheel.** For Fz <= 0 every force and torque is 0. Between 0 and ``FZ_FLOOR_N`` the
+  laws are evaluated at FZ_FLOOR_N and scaled by Fz/FZ_FLOOR_N, so the forces go continuously to
+  zero without the 0/0 of B = BCD/(C D) at Fz = 0.
+* **Direction factor.** eqs. (25)-(26) with eps_d acting on the direction of the resultant only:
+  its magnitude is that of eq. (20). This is what the paper asks of eps_d ("controls the direction
+  of the total horizontal force"); it makes the model exact in pure cornering at any slip
+  (where eps_d != 1 would otherwise rescale Fy), gives eqs. (21)-(22) at small slip and eqs.
+  (23)-(24), direction and magnitude, at large slip with equal friction.
+* **Wheel lock and |alpha| -> 90 deg.** The normalized slip is formed as a ratio
+  n/d with n = hypot(kappa cos(alpha)/sigma_xm, sin(alpha)/sigma_ym) and d = (1+kappa)cos(alpha),
+  so every quantity stays finite when d -> 0 (kappa = -1, or alpha = +-90 deg): sigma* -> inf, the
+  basic curves are evaluated at their sliding end (kappa -> 1, alpha -> 90 deg) and the force
+  points against the slip velocity.
+* **Camber in combined slip** (the paper's combined model is at zero camber). The camber
+  horizontal shift acts as a slip angle (alpha + dSh_y in sigma_y), the stiffness and curvature
+  changes enter the basic curves, the vertical shifts dSv are added unchanged; the aligning torque
+  keeps its own horizontal shift through a correction evaluated at the signed equivalent slip
+  angle. Combined slip then equals the pure formulas exactly when kappa = 0 at any camber, and
+  when alpha = 0 at zero camber.
+"""
+
+from __future__ import annotations
+
+from tyre import backend as _backend
+from tyre.coefficients import SIN_ATAN, Characteristic, MF87Coefficients
+from tyre.magic_formula import curve, peak_argument
+
+FZ_FLOOR_N = 1.0  # below this load the forces are scaled linearly to zero (see module docstring)
+
+
+def load_laws(char: Characteristic, fz, gamma=0.0, bk=None):
+    """B, C, D, E, dSh, dSv of one characteristic at load fz [N] and camber gamma [rad].
+
+    Appendix; eqs. (6)-(13). B is per rad (Fy, Mz) or per unit slip ratio (Fx).
+    """
+    bk = bk or _backend.select(fz, gamma, char.a1)
+    C = char.C
+    D = (char.a1 * fz + char.a2) * fz                                   # eq. (6)
+    if char.stiffness_law == SIN_ATAN:                                  # a string, not a value
+        stiffness = char.a3 * bk.sin(char.a4 * bk.atan(char.a5 * fz))   # eq. (7)
+    else:
+        stiffness = (char.a3 * fz + char.a4) * fz * bk.exp(-char.a5 * fz)  # eq. (8)
+    abs_gamma = bk.abs(gamma)
+    B = stiffness / (C * D) * (1.0 - char.a12 * abs_gamma)              # eqs. (10), (13)
+    E = ((char.a6 * fz + char.a7) * fz + char.a8) / (1.0 - char.a13 * abs_gamma)  # eq. (11)
+    Sh = char.a9 * gamma                                                # eq. (12)
+    Sv = (char.a10 * fz + char.a11) * fz * gamma                        # eq. (12)
+    return B, C, D, E, Sh, Sv
+
+
+def _load_floor(fz, bk):
+    """(load at which the laws are evaluated, factor on the result): the lifted-wheel treatment."""
+    fz_eval = bk.fmax(fz, FZ_FLOOR_N)
+    return fz_eval, bk.fmax(fz, 0.0) / fz_eval
+
+
+def _signed_braking_slip(kappa, bk):
+    """The braking slip ratio that has the same theoretical slip |sigma_x| as kappa, signed.
+
+    kappa for kappa <= 0 (the printed formula); kappa/(1+2 kappa) for driving (eq. 16 applied to
+    both sides): kappa / (1 + kappa + |kappa|).
+    """
+    return kappa / (1.0 + kappa + bk.abs(kappa))
+
+
+def fx0(c: MF87Coefficients, kappa, fz, bk=None):
+    """Pure-slip longitudinal force [N] at slip ratio kappa and load fz [N]. Appendix, brake force."""
+    bk = bk or _backend.select(kappa, fz, c.brake_force.a1)
+    fz_eval, factor = _load_floor(fz, bk)
+    B, C, D, E, _, _ = load_laws(c.brake_force, fz_eval, 0.0, bk)
+    return factor * curve(_signed_braking_slip(kappa, bk), B, C, D, E, bk=bk)
+
+
+def fy0(c: MF87Coefficients, alpha, fz, gamma=0.0, bk=None):
+    """Pure-slip side force [N] at slip angle alpha [rad], load fz [N], camber gamma [rad]."""
+    bk = bk or _backend.select(alpha, fz, gamma, c.side_force.a1)
+    fz_eval, factor = _load_floor(fz, bk)
+    B, C, D, E, Sh, Sv = load_laws(c.side_force, fz_eval, gamma, bk)
+    return factor * curve(alpha, B, C, D, E, Sh, Sv, bk)
+
+
+def mz0(c: MF87Coefficients, alpha, fz, gamma=0.0, bk=None):
+    """Pure-slip aligning torque [N m] at slip angle alpha [rad], load fz [N], camber gamma [rad]."""
+    bk = bk or _backend.select(alpha, fz, gamma, c.aligning_torque.a1)
+    fz_eval, factor = _load_floor(fz, bk)
+    B, C, D, E, Sh, Sv = load_laws(c.aligning_torque, fz_eval, gamma, bk)
+    return factor * curve(alpha, B, C, D, E, Sh, Sv, bk)
+
+
+def peak_slips(c: MF87Coefficients, fz, gamma=0.0, bk=None):
+    """(sigma_xm, sigma_ym): theoretical slips at the peaks of the basic curves (eq. 19).
+
+    The peaks are those of the curves with E included (:func:`tyre.magic_formula.peak_argument`):
+    kappa_m = u_x/B_x, sigma_xm = kappa_m/(1-kappa_m) (eq. 16 in braking); alpha_m = u_y/B_y,
+    sigma_ym = tan(alpha_m).
+    """
+    bk = bk or _backend.select(fz, gamma, c.side_force.a1)
+    Bx, Cx, _, Ex, _, _ = load_laws(c.brake_force, fz, 0.0, bk)
+    By, Cy, _, Ey, _, _ = load_laws(c.side_force, fz, gamma, bk)
+    kappa_m = peak_argument(Cx, Ex, bk) / Bx
+    alpha_m = peak_argument(Cy, Ey, bk) / By
+    return kappa_m / (1.0 - kappa_m), bk.tan(alpha_m)
+
+
+def direction_factor(c: MF87Coefficients, n2, d2, sigma_xm, sigma_ym, bk=None):
+    """eps_d at sigma*^2 = n2/d2: 1 at small sigma*, sigma_ym/sigma_xm at large (CombinedSlip).
+
+    Taking sigma*^2 as the ratio n2/d2 keeps eps_d finite at wheel lock (d2 = 0).
+    """
+    bk = bk or _backend.select(n2, d2, sigma_xm, sigma_ym)
+    half_p = 0.5 * c.combined.direction_factor_exponent
+    num = n2 ** half_p
+    den = (c.combined.direction_factor_centre ** 2 * d2) ** half_p + num
+    w = num / bk.where(den > 0.0, den, 1.0)
+    return 1.0 + (sigma_ym / sigma_xm - 1.0) * w
+
+
+def forces(c: MF87Coefficients, kappa, alpha, fz, gamma=0.0, bk=None):
+    """Combined cornering and braking (eqs. 14-30): (Fx [N], Fy [N], Mz [N m]).
+
+    Equals :func:`fx0`, :func:`fy0`, :func:`mz0` when alpha = 0 (at zero camber) or kappa = 0.
+    """
+    bk = bk or _backend.select(kappa, alpha, fz, gamma, c.side_force.a1)
+    fz_eval, factor = _load_floor(fz, bk)
+    Bx, Cx, Dx, Ex, _, _ = load_laws(c.brake_force, fz_eval, 0.0, bk)
+    By, Cy, Dy, Ey, Shy, Svy = load_laws(c.side_force, fz_eval, gamma, bk)
+    Bm, Cm, Dm, Em, Shm, Svm = load_laws(c.aligning_torque, fz_eval, gamma, bk)
+
+    # peak slips of the basic curves, eq. (19)
+    kappa_m = peak_argument(Cx, Ex, bk) / Bx
+    sigma_xm = kappa_m / (1.0 - kappa_m)
+    sigma_ym = bk.tan(peak_argument(Cy, Ey, bk) / By)
+
+    # normalized slip sigma* = n/d, eqs. (16), (19), scaled by (1+kappa) cos(alpha)
+    alpha_y = alpha + Shy                      # camber horizontal shift acts as a slip angle
+    cos_a = bk.cos(alpha_y)
+    nx = kappa * cos_a / sigma_xm              # -sigma_x* (1+kappa) cos(alpha)
+    ny = bk.sin(alpha_y) / sigma_ym            # -sigma_y* (1+kappa) cos(alpha)
+    n2 = nx * nx + ny * ny
+    n = bk.sqrt(n2)
+    d = (1.0 + kappa) * cos_a
+    n_safe = bk.where(n2 > 0.0, n, 1.0)
+    cx = nx / n_safe                           # -sigma_x*/sigma*, the force's direction cosines
+    cy = ny / n_safe                           # -sigma_y*/sigma*
+    kappa_eq = n * sigma_xm / (d + n * sigma_xm)  # braking slip of sigma = sigma* sigma_xm
+    alpha_eq = bk.atan2(n * sigma_ym, d)          # slip angle of sigma = sigma* sigma_ym
+
+    # the basic curves at the normalized slip, eqs. (18)-(20)
+    fx_basic = curve(kappa_eq, Bx, Cx, Dx, Ex, bk=bk)
+    fy_basic = curve(alpha_eq, By, Cy, Dy, Ey, bk=bk)
+
+    # direction factor, eqs. (25)-(26), on the direction only
+    eps_d = direction_factor(c, n2, d * d, sigma_xm, sigma_ym, bk)
+    ax = cx * fx_basic
+    ay = cy * fy_basic
+    magnitude2 = ax * ax + ay * ay
+    directed2 = ax * ax + eps_d * eps_d * ay * ay
+    scale = bk.sqrt(bk.where(directed2 > 0.0, magnitude2 / bk.where(directed2 > 0.0, directed2, 1.0), 1.0))
+
+    fx = scale * ax                                                      # eq. (25)
+    # eq. (27): the side-force curve stiffens under braking, B' = B (1 - beta Fx)
+    stiffening = 1.0 - c.combined.longitudinal_force_sensitivity_per_n * fx
+    fy_basic_b = curve(alpha_eq, By * stiffening, Cy, Dy, Ey, bk=bk)
+    fy_c = scale * eps_d * cy * fy_basic_b                               # eq. (26)
+    fy = fy_c + Svy
+
+    # aligning torque, eqs. (28)-(30): Mz' = -t(sigma*) Fy with t = -Mz0/Fy0 of pure cornering at
+    # the equivalent slip angle; written without the division by Fy0 except for the beta ratio.
+    has_slip = alpha_eq > 0.0
+    ratio = bk.where(has_slip, fy_basic_b / bk.where(has_slip, fy_basic, 1.0), stiffening)
+    mz_basic = curve(alpha_eq, Bm, Cm, Dm, Em, bk=bk)
+    alpha_signed = cy * alpha_eq                # equals alpha_y in pure cornering
+    shift_correction = (curve(alpha_signed, Bm, Cm, Dm, Em, Shm - Shy, bk=bk)
+                        - curve(alpha_signed, Bm, Cm, Dm, Em, bk=bk))
+    mz_trail = scale * eps_d * cy * mz_basic * ratio + shift_correction  # eq. (28)
+    mz = mz_trail + Svm - c.combined.carcass_compliance_difference_m_per_n * fx * fy  # eq. (29)
+    return factor * fx, factor * fy, factor * mz
