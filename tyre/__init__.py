@@ -11,17 +11,20 @@ from __future__ import annotations
 from pathlib import Path
 
 from tyre.errors import TyreError
-from tyre.model import MF87Tyre, Tyre
-from tyre import coefficients
+from tyre.model import EllipseTyre, MF87Tyre, Tyre
+from tyre import coefficients, derived, per_load
+from tyre.hypothetical import CharacteristicQuantities, hypothetical
 
-__all__ = ["TyreError", "Tyre", "MF87Tyre", "load", "shipped", "coefficients"]
+__all__ = ["TyreError", "Tyre", "MF87Tyre", "EllipseTyre", "load", "shipped", "coefficients",
+           "derived", "hypothetical", "CharacteristicQuantities", "per_load_fits"]
 
 DATA = Path(__file__).parent / "data"
 
 
 def shipped() -> list[str]:
     """Names of the coefficient sets that ship with the package."""
-    return sorted(p.stem for p in DATA.glob("*.toml") if not p.stem.endswith("_table1"))
+    names = [p.stem for p in DATA.glob("*.toml") if not p.stem.endswith("_table1")]
+    return sorted(names + [p.stem for p in DATA.glob("*.tir")])
 
 
 def load(name_or_path) -> Tyre:
@@ -34,5 +37,23 @@ def load(name_or_path) -> Tyre:
         if not path.exists():
             raise TyreError(f"{path}: no such coefficient file")
         return MF87Tyre(coefficients.read(path))
+    if path.suffix == "" and (DATA / f"{text}.tir").exists():  # shipped .tir samples (issue 8)
+        path = DATA / f"{text}.tir"
+    if path.suffix.lower() == ".tir":  # MF 5.2/6.1/6.2 property file: tyre.mf6_tyre
+        from tyre.mf6_tyre import MF6Tyre
+        if not path.exists():
+            raise TyreError(f"{path}: no such tyre property file")
+        return MF6Tyre.read(path)
     raise TyreError(f"{text!r} is neither a shipped tyre ({', '.join(shipped())}) nor a .toml "
                     f"coefficient file")
+
+
+def per_load_fits(name_or_path) -> "per_load.PerLoadFits":
+    """Per-load fits (the paper's Table 1) by shipped name ("bakker1987_table1") or .toml path."""
+    text = str(name_or_path)
+    path = Path(text)
+    if path.suffix == "" and (DATA / f"{text}.toml").exists():
+        path = DATA / f"{text}.toml"
+    if path.suffix.lower() != ".toml":
+        raise TyreError(f"{text!r} is neither a shipped per-load fit table nor a .toml file")
+    return per_load.read(path)

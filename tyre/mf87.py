@@ -41,6 +41,8 @@ Treatments the paper leaves open, each stated once here:
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 from tyre import backend as _backend
 from tyre.coefficients import SIN_ATAN, Characteristic, MF87Coefficients
 from tyre.magic_formula import curve, peak_argument
@@ -131,67 +133,104 @@ def direction_factor(c: MF87Coefficients, n2, d2, sigma_xm, sigma_ym, bk=None):
     half_p = 0.5 * c.combined.direction_factor_exponent
     num = n2 ** half_p
     den = (c.combined.direction_factor_centre ** 2 * d2) ** half_p + num
-    w = num / bk.where(den > 0.0, den, 1.0)
+    w = num / bk.fmax(den, _TINY)          # den = 0 only with num = 0: w = 0
     return 1.0 + (sigma_ym / sigma_xm - 1.0) * w
 
 
-def forces(c: MF87Coefficients, kappa, alpha, fz, gamma=0.0, bk=None):
+# Guards the divisions whose numerator vanishes with the denominator (zero slip, zero force):
+# x / fmax(y, _TINY) equals x / y wherever y > 0 and gives 0 where x = y = 0.
+_TINY = 1e-300
+
+
+class CombinedLaws(NamedTuple):
+    """What the combined model needs of the load and camber laws at one load (and camber)."""
+
+    factor: object           # lifted-wheel factor on the results (1 for fz >= FZ_FLOOR_N)
+    x: tuple                 # B, C, D, E, Sh, Sv of the brake force
+    y: tuple                 # ... of the side force
+    m: tuple                 # ... of the aligning torque
+    sigma_xm: object         # eq. (19)
+    sigma_ym: object
+
+
+def combined_laws(c: MF87Coefficients, fz, gamma=0.0, bk=None) -> CombinedLaws:
+    """The per-load part of :func:`forces`: load laws and peak slips (eqs. 6-13, 19).
+
+    Evaluated once per load: with a scalar load and camber and plain-number coefficients this
+    runs on Python floats, however many slips follow.
+    """
+    bk = bk or _backend.select(fz, gamma, c.side_force.a1, c.side_force.a3, c.side_force.a8,
+                               c.brake_force.a1, c.brake_force.a3, c.brake_force.a8,
+                               c.aligning_torque.a1, c.aligning_torque.a3, c.aligning_torque.a8,
+                               c.side_force.C, c.brake_force.C, c.aligning_torque.C)
+    fz_eval, factor = _load_floor(fz, bk)
+    x = load_laws(c.brake_force, fz_eval, 0.0, bk)
+    y = load_laws(c.side_force, fz_eval, gamma, bk)
+    m = load_laws(c.aligning_torque, fz_eval, gamma, bk)
+    # peak slips of the basic curves, eq. (19)
+    kappa_m = peak_argument(x[1], x[3], bk) / x[0]
+    sigma_ym = bk.tan(peak_argument(y[1], y[3], bk) / y[0])
+    return CombinedLaws(factor, x, y, m, kappa_m / (1.0 - kappa_m), sigma_ym)
+
+
+def forces(c: MF87Coefficients, kappa, alpha, fz, gamma=0.0, bk=None, laws=None):
     """Combined cornering and braking (eqs. 14-30): (Fx [N], Fy [N], Mz [N m]).
 
     Equals :func:`fx0`, :func:`fy0`, :func:`mz0` when alpha = 0 (at zero camber) or kappa = 0.
+    ``laws`` (from :func:`combined_laws` at the same fz and gamma) skips the per-load part.
     """
     bk = bk or _backend.select(kappa, alpha, fz, gamma, c.side_force.a1)
-    fz_eval, factor = _load_floor(fz, bk)
-    Bx, Cx, Dx, Ex, _, _ = load_laws(c.brake_force, fz_eval, 0.0, bk)
-    By, Cy, Dy, Ey, Shy, Svy = load_laws(c.side_force, fz_eval, gamma, bk)
-    Bm, Cm, Dm, Em, Shm, Svm = load_laws(c.aligning_torque, fz_eval, gamma, bk)
-
-    # peak slips of the basic curves, eq. (19)
-    kappa_m = peak_argument(Cx, Ex, bk) / Bx
-    sigma_xm = kappa_m / (1.0 - kappa_m)
-    sigma_ym = bk.tan(peak_argument(Cy, Ey, bk) / By)
+    L = laws if laws is not None else combined_laws(c, fz, gamma)
+    Bx, Cx, Dx, Ex, _, _ = L.x
+    By, Cy, Dy, Ey, Shy, Svy = L.y
+    Bm, Cm, Dm, Em, Shm, Svm = L.m
+    sigma_xm, sigma_ym = L.sigma_xm, L.sigma_ym
 
     # normalized slip sigma* = n/d, eqs. (16), (19), scaled by (1+kappa) cos(alpha)
     alpha_y = alpha + Shy                      # camber horizontal shift acts as a slip angle
-    cos_a = bk.cos(alpha_y)
-    nx = kappa * cos_a / sigma_xm              # -sigma_x* (1+kappa) cos(alpha)
-    ny = bk.sin(alpha_y) / sigma_ym            # -sigma_y* (1+kappa) cos(alpha)
+    # cos and sin of alpha_y from the half-angle tangent (|alpha_y| < pi): one vectorised tan
+    # instead of numpy's scalar-loop cos and sin, equal to a few units in the last place
+    half = bk.tan(0.5 * alpha_y)
+    half2 = half * half
+    inverse = 1.0 / (1.0 + half2)
+    cos_a = (1.0 - half2) * inverse
+    nx = kappa * cos_a * (1.0 / sigma_xm)      # -sigma_x* (1+kappa) cos(alpha)
+    ny = half * inverse * (2.0 / sigma_ym)     # -sigma_y* (1+kappa) cos(alpha)
     n2 = nx * nx + ny * ny
     n = bk.sqrt(n2)
     d = (1.0 + kappa) * cos_a
-    n_safe = bk.where(n2 > 0.0, n, 1.0)
-    cx = nx / n_safe                           # -sigma_x*/sigma*, the force's direction cosines
-    cy = ny / n_safe                           # -sigma_y*/sigma*
-    kappa_eq = n * sigma_xm / (d + n * sigma_xm)  # braking slip of sigma = sigma* sigma_xm
-    alpha_eq = bk.atan2(n * sigma_ym, d)          # slip angle of sigma = sigma* sigma_ym
+    inverse_n = 1.0 / bk.fmax(n, _TINY)
+    cx = nx * inverse_n                        # -sigma_x*/sigma*, the force's direction cosines
+    cy = ny * inverse_n                        # -sigma_y*/sigma*
+    n_sigma_xm = n * sigma_xm
+    kappa_eq = n_sigma_xm / (d + n_sigma_xm)   # braking slip of sigma = sigma* sigma_xm
+    alpha_eq = bk.atan2(n * sigma_ym, d)       # slip angle of sigma = sigma* sigma_ym
 
     # the basic curves at the normalized slip, eqs. (18)-(20)
     fx_basic = curve(kappa_eq, Bx, Cx, Dx, Ex, bk=bk)
     fy_basic = curve(alpha_eq, By, Cy, Dy, Ey, bk=bk)
 
-    # direction factor, eqs. (25)-(26), on the direction only
+    # direction factor, eqs. (25)-(26), on the direction only: the magnitude is that of eq. (20)
     eps_d = direction_factor(c, n2, d * d, sigma_xm, sigma_ym, bk)
     ax = cx * fx_basic
     ay = cy * fy_basic
-    magnitude2 = ax * ax + ay * ay
-    directed2 = ax * ax + eps_d * eps_d * ay * ay
-    scale = bk.sqrt(bk.where(directed2 > 0.0, magnitude2 / bk.where(directed2 > 0.0, directed2, 1.0), 1.0))
+    ax2 = ax * ax
+    ay2 = ay * ay
+    scale = bk.sqrt((ax2 + ay2) / bk.fmax(ax2 + eps_d * eps_d * ay2, _TINY))
 
     fx = scale * ax                                                      # eq. (25)
     # eq. (27): the side-force curve stiffens under braking, B' = B (1 - beta Fx)
     stiffening = 1.0 - c.combined.longitudinal_force_sensitivity_per_n * fx
-    fy_basic_b = curve(alpha_eq, By * stiffening, Cy, Dy, Ey, bk=bk)
-    fy_c = scale * eps_d * cy * fy_basic_b                               # eq. (26)
+    fy_c = (scale * eps_d * cy) * curve(alpha_eq, By * stiffening, Cy, Dy, Ey, bk=bk)  # eq. (26)
     fy = fy_c + Svy
 
     # aligning torque, eqs. (28)-(30): Mz' = -t(sigma*) Fy with t = -Mz0/Fy0 of pure cornering at
-    # the equivalent slip angle; written without the division by Fy0 except for the beta ratio.
-    has_slip = alpha_eq > 0.0
-    ratio = bk.where(has_slip, fy_basic_b / bk.where(has_slip, fy_basic, 1.0), stiffening)
+    # the equivalent slip angle (fy_basic > 0 wherever alpha_eq > 0; both vanish together)
     mz_basic = curve(alpha_eq, Bm, Cm, Dm, Em, bk=bk)
     alpha_signed = cy * alpha_eq                # equals alpha_y in pure cornering
     shift_correction = (curve(alpha_signed, Bm, Cm, Dm, Em, Shm - Shy, bk=bk)
                         - curve(alpha_signed, Bm, Cm, Dm, Em, bk=bk))
-    mz_trail = scale * eps_d * cy * mz_basic * ratio + shift_correction  # eq. (28)
+    mz_trail = fy_c * (mz_basic / bk.fmax(fy_basic, _TINY)) + shift_correction  # eq. (28)
     mz = mz_trail + Svm - c.combined.carcass_compliance_difference_m_per_n * fx * fy  # eq. (29)
+    factor = L.factor
     return factor * fx, factor * fy, factor * mz

@@ -1,0 +1,54 @@
+"""VD-OCP-1 at N = 150 (shared/bench/VD-OCP-1.md): NLP construction time, solve time (median of
+3 cold solves from the benchmark's initial guess), iterations, T against the reported value.
+
+Target (issue 6): solved in under 1 s on this machine, T within 0.05 % of 6.1239 s. Three
+configurations, all the same NLP:
+  * ipopt, bounds as constraints  — the reference set-up of section 5 (Opti passes bounds in g);
+  * ipopt, simple bounds          — the project default: bounds passed as variable bounds
+                                    (CasADi's detect_simple_bounds), a smaller KKT system;
+  * fatrop                        — the stage-wise interior-point solver (Riccati recursion).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+from scenarios import ocp, vd_ocp_1
+
+TARGET_SOLVE_S = 1.0
+TOLERANCE_T = 5e-4
+REPEATS = 3
+
+
+def _measure(label, options):
+    built = ocp.build(vd_ocp_1.problem(intervals=150), options)
+    times, result = [], None
+    for _ in range(REPEATS):
+        start = time.perf_counter()
+        result = ocp.solve(built)
+        times.append(time.perf_counter() - start)
+    median = statistics.median(times)
+    error = result.manoeuvre_time_s / vd_ocp_1.REFERENCE_TIME_S - 1.0
+    print(f"{label:<34} build {built.build_time_s:6.2f} s | solve median {median:6.3f} s "
+          f"(min {min(times):.3f}, max {max(times):.3f}) | {result.iterations:3d} iterations | "
+          f"T = {result.manoeuvre_time_s:.6f} s ({error * 100:+.4f} % vs 6.1239) | "
+          f"J = {result.objective_s:.6f} s | {result.status}")
+    print(f"{'':<34} ratio solve/target {median / TARGET_SOLVE_S:5.2f}  "
+          f"(target < 1: {'met' if median < TARGET_SOLVE_S else 'NOT met'}); "
+          f"|T error|/tolerance {abs(error) / TOLERANCE_T:5.2f} "
+          f"({'met' if abs(error) < TOLERANCE_T else 'NOT met'}); "
+          f"{result.n_variables} variables, {result.n_constraints} constraints")
+    return median, result
+
+
+def main():
+    print(f"VD-OCP-1, N = 150, collocation Legendre d = 3, tol 1e-8; target solve < "
+          f"{TARGET_SOLVE_S} s, T within {TOLERANCE_T * 100:.2f} % of {vd_ocp_1.REFERENCE_TIME_S} s")
+    _measure("ipopt, bounds as constraints", ocp.SolverOptions(detect_simple_bounds=False))
+    _measure("ipopt, simple bounds (default)", ocp.SolverOptions(detect_simple_bounds=True))
+    _measure("fatrop", ocp.SolverOptions(solver="fatrop"))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,162 @@
+"""The command line: ``python -m scenarios list | run NAME ... | all | sweep SPEC.toml ...``.
+
+Bad input gives a one-line reason on stderr and exit status 2; a scenario that fails while
+running (a failed integration, say) gives exit status 1. Nothing is half-written: each run's
+three files are renamed into place only when all three are complete.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+GALLERY_DIR = Path(__file__).resolve().parent.parent / "results"
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2
+        raise SystemExit(_fail(f"usage error: {message}", 2))
+
+
+def _fail(message: str, status: int) -> int:
+    print(f"error: {' '.join(str(message).split())}", file=sys.stderr)
+    return status
+
+
+def _parser():
+    parser = _Parser(prog="python -m scenarios",
+                     description="Standard vehicle-dynamics manoeuvres and tyre characteristics.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub.add_parser("list", help="the scenarios, one line each, with their parameters")
+    run = sub.add_parser("run", help="run one scenario")
+    run.add_argument("name")
+    for option, text in (("--vehicle", "vehicle: shipped name or TOML path"),
+                         ("--tyre", "tyre on both axles: shipped name or file path"),
+                         ("--front-tyre", "front tyre (overrides --tyre)"),
+                         ("--rear-tyre", "rear tyre (overrides --tyre)")):
+        run.add_argument(option, help=text)
+    run.add_argument("--out", default=".", help="output directory (default: current directory)")
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="set a scenario parameter; repeatable")
+    every = sub.add_parser("all", help="the whole gallery")
+    every.add_argument("--out", default=str(GALLERY_DIR), help="output directory (default results/)")
+    every.add_argument("--vehicle")
+    every.add_argument("--tyre")
+    sub.add_parser("sweep", help="a parameter sweep (scenarios.sweep)", add_help=False)
+    return parser
+
+
+def _settings(pairs):
+    settings = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise _usage(f"--set expects KEY=VALUE, got {pair!r}")
+        settings[key.strip()] = value.strip()
+    return settings
+
+
+class _usage(Exception):
+    pass
+
+
+def _known_errors():
+    import scenarios
+    errors = [scenarios.ScenarioError]
+    for package, name in (("tyre", "TyreError"), ("vehicle", "VehicleError")):
+        try:
+            module = __import__(package)
+            errors.append(getattr(module, name))
+        except Exception:
+            pass
+    return tuple(errors)
+
+
+def _list():
+    import scenarios
+    from scenarios import registry
+    width = max((len(n) for n in registry.names()), default=10)
+    for entry in registry.scenarios():
+        print(f"{entry.name:<{width}}  {entry.description}")
+        for p in entry.parameters:
+            unit = "" if p.unit in ("", "-") else f" [{p.unit}]"
+            print(f"{'':<{width}}    {p.name}={_show(p.default)}{unit}  {p.description}; "
+                  f"{p.range_text()}")
+    for module, error in scenarios.IMPORT_ERRORS.items():
+        print(f"(scenarios.{module} did not import: {error})", file=sys.stderr)
+    return 0
+
+
+def _show(value):
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, tuple):
+        return ",".join(f"{v:g}" for v in value)
+    return str(value)
+
+
+def _run_one(name, setup, settings, out):
+    import scenarios
+    started = time.perf_counter()
+    document, _ = scenarios.run(name, setup, settings, out)
+    seconds = time.perf_counter() - started
+    metrics = document["metrics"]
+    shown = ", ".join(f"{k}={_short(v)}" for k, v in list(metrics.items())[:4])
+    print(f"{name}: {Path(out) / name}.{{json,csv,png}} in {seconds:.1f} s; {shown}")
+
+
+def _short(value):
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "sweep":
+        import importlib.util
+        if importlib.util.find_spec("scenarios.sweep") is None:
+            return _fail("sweeps are not available yet: scenarios/sweep.py (issue 5) is not in "
+                         "this installation", 2)
+        import scenarios.sweep as sweep
+        if not hasattr(sweep, "main"):
+            return _fail("scenarios.sweep has no main(argv); cannot run a sweep", 2)
+        return int(sweep.main(argv[1:]) or 0)
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exit_:
+        return int(exit_.code or 0)
+    import scenarios
+    from scenarios import registry
+    known = _known_errors()
+    try:
+        if args.command == "list":
+            return _list()
+        if args.command == "run":
+            setup = registry.Setup(vehicle=args.vehicle or "midsize_sedan", tyre=args.tyre,
+                                   front_tyre=args.front_tyre, rear_tyre=args.rear_tyre)
+            registry.get(args.name)
+            _run_one(args.name, setup, _settings(args.set), args.out)
+            return 0
+        if args.command == "all":
+            setup = registry.Setup(vehicle=args.vehicle or "midsize_sedan", tyre=args.tyre)
+            failures = 0
+            for name in registry.names():
+                try:
+                    _run_one(name, setup, {}, args.out)
+                except known as error:
+                    failures += 1
+                    _fail(f"{name}: {error}", 1)
+            for module, error in scenarios.IMPORT_ERRORS.items():
+                _fail(f"scenarios.{module} did not import: {error}", 1)
+                failures += 1
+            return 1 if failures else 0
+    except _usage as error:
+        return _fail(str(error), 2)
+    except known as error:
+        return _fail(str(error), 2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

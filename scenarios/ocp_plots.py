@@ -1,0 +1,108 @@
+"""Plots of :class:`scenarios.ocp.OCPResult`: path on the road, speed, slip angles, g-g diagram,
+tyre-force utilisation and the controls. Any number of results overlay (a study)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+GRAVITY_M_S2 = 9.81
+
+
+def _first(result, *names):
+    for name in names:
+        if name in result.states:
+            return result.states[name]
+    return None
+
+
+def figure(results, labels=None, title="Minimum-time corner", speed_state="longitudinal_velocity_m_s",
+           offset_state="lateral_offset_m"):
+    """A 2 x 3 figure; ``results`` is one OCPResult or a list of them (same road)."""
+    import matplotlib.pyplot as plt
+
+    if not isinstance(results, (list, tuple)):
+        results = [results]
+    labels = labels or [f"{r.model_name}: T = {r.manoeuvre_time_s:.4f} s" for r in results]
+    road = results[0].road
+    fig, axes = plt.subplots(2, 3, figsize=(16, 9.5))
+    ax_path, ax_speed, ax_slip = axes[0]
+    ax_gg, ax_use, ax_ctrl = axes[1]
+
+    s_fine = np.linspace(0.0, road.length_m, 600)
+    for offset, style, name in ((0.0, "k-.", "centre line"),
+                                (road.width_m / 2, "k-", "road edge"),
+                                (-road.width_m / 2, "k-", None),
+                                (road.lateral_limit_m, "k:", "CG limit |n|"),
+                                (-road.lateral_limit_m, "k:", None)):
+        x, y = road.global_path(s_fine, offset)
+        ax_path.plot(x, y, style, lw=0.8, label=name)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, (result, label) in enumerate(zip(results, labels)):
+        c = colours[i % len(colours)]
+        n = _first(result, offset_state)
+        x, y = road.global_path(result.s_m, n)
+        ax_path.plot(x, y, color=c, lw=1.6, label=label)
+        speed = result.outputs.get("speed_m_s")
+        ax_speed.plot(result.s_points_m, speed, color=c, lw=1.4, label=label)
+        ax_slip.plot(result.s_points_m, result.outputs["slip_angle_front_rad"], color=c, lw=1.4,
+                     label=f"front, {label}" if len(results) > 1 else "front axle")
+        ax_slip.plot(result.s_points_m, result.outputs["slip_angle_rear_rad"], color=c, lw=1.4,
+                     ls="--", label=f"rear, {label}" if len(results) > 1 else "rear axle")
+        ax_gg.plot(result.outputs["lateral_acceleration_m_s2"] / GRAVITY_M_S2,
+                   result.outputs["longitudinal_acceleration_m_s2"] / GRAVITY_M_S2, ".", ms=3,
+                   color=c, label=label)
+        ax_use.plot(result.s_points_m, result.outputs["friction_utilisation_front"], color=c,
+                    lw=1.4, label=f"front, {label}" if len(results) > 1 else "front axle")
+        ax_use.plot(result.s_points_m, result.outputs["friction_utilisation_rear"], color=c,
+                    lw=1.4, ls="--", label=f"rear, {label}" if len(results) > 1 else "rear axle")
+        if "power_fraction" in result.outputs and len(results) == 1:
+            ax_use.plot(result.s_points_m, result.outputs["power_fraction"], color="0.5", lw=1.0,
+                        ls=":", label="power Fx vx / Pmax")
+        steer = result.states.get("steer_angle_rad")
+        if steer is not None:
+            ax_ctrl.plot(result.s_m, np.degrees(steer), color=c, lw=1.4,
+                         label=f"steer, {label}" if len(results) > 1 else "road-wheel steer angle")
+        force = result.controls.get("longitudinal_force_n")
+        if force is not None:
+            twin = getattr(ax_ctrl, "_force_twin", None)
+            if twin is None:
+                twin = ax_ctrl.twinx()
+                ax_ctrl._force_twin = twin
+                twin.set_ylabel("longitudinal force command Fx [kN] (dashed)")
+            twin.step(result.s_m[:-1], force / 1000.0, where="post", color=c, lw=1.0, ls="--")
+
+    ax_path.set_aspect("equal")
+    ax_path.set_xlabel("global x [m]")
+    ax_path.set_ylabel("global y [m]")
+    ax_path.set_title("path on the road")
+    ax_path.legend(fontsize=7, loc="lower right")
+    edges = np.cumsum(road.segment_lengths_m)[:-1]
+    for ax in (ax_speed, ax_slip, ax_use, ax_ctrl):
+        for edge in edges:
+            ax.axvline(edge, color="0.7", lw=0.8, ls=":")
+        ax.set_xlabel("arc length along the centre line s [m]")
+        ax.grid(alpha=0.3)
+    ax_speed.set_ylabel("speed [m/s]")
+    ax_speed.set_title("speed (dotted lines: arc start and end)")
+    ax_speed.legend(fontsize=7)
+    ax_slip.set_ylabel("slip angle [rad]")
+    ax_slip.set_title("axle slip angles")
+    ax_slip.legend(fontsize=7)
+    theta = np.linspace(0, 2 * np.pi, 200)
+    ax_gg.set_xlabel("lateral acceleration ay [g]")
+    ax_gg.set_ylabel("longitudinal acceleration ax [g]")
+    ax_gg.set_title("g-g diagram (collocation points)")
+    ax_gg.set_aspect("equal")
+    ax_gg.grid(alpha=0.3)
+    ax_gg.legend(fontsize=7)
+    ax_use.set_ylabel("friction utilisation sqrt((Fx/muFz)^2 + (Fy/muFz)^2) [-]")
+    ax_use.set_title("tyre-force utilisation per axle")
+    ax_use.set_ylim(bottom=0.0)
+    ax_use.legend(fontsize=7, loc="lower left")
+    ax_ctrl.set_ylabel("road-wheel steer angle [deg] (solid)")
+    ax_ctrl.set_title("controls")
+    ax_ctrl.legend(fontsize=7, loc="upper right")
+    del theta
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,168 @@
+"""The project's vehicle models (vehicle.single_track / vehicle.two_track) as optimal-control
+models in road coordinates — the same equations, called symbolically through ``m.rhs``.
+
+States: the model's dynamic states (``m.dynamic_state_names``: vx, vy, yaw rate and, for the
+two-track, the four wheel speeds), then the lateral offset n [m], the heading error xi [rad] and
+the road-wheel steer angle delta [rad] (an actuator state, so that the steer *rate* is the
+control, as in VD-OCP-1). Controls: steer rate [rad/s] and the total longitudinal force command
+[N], turned into the model's inputs by ``m.control`` (drive layout and brake balance).
+
+The model's own path states (x, y, yaw) are replaced by the curvilinear ones: they do not enter
+the body equations, so they are passed as zeros and their derivatives dropped;
+ds/dt = (vx cos xi - vy sin xi)/(1 - n kappa), dn/dt = vx sin xi + vy cos xi,
+dxi/dt = r - kappa ds/dt (VD-OCP-1, section 2).
+
+No friction ellipse is imposed: the tyre model limits the forces itself (the paper's combined
+slip). The power limit Fx vx <= P_max is the one path constraint.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import casadi as ca
+
+from tyre import backend
+
+from scenarios import ocp
+
+CURVILINEAR_STATES = ("lateral_offset_m", "heading_error_rad", "steer_angle_rad")
+CONTROL_NAMES = ("steer_rate_rad_s", "longitudinal_force_n")
+
+
+def vd_ocp_1_car(base="midsize_sedan", tyre_name="bakker1987"):
+    """VehicleParameters with the VD-OCP-1 car's data (m, Iz, lf, lr, h, drag cA = 0.43 N s^2/m^2,
+    rear drive, 70 % front braking, no rolling resistance, no static camber) on the project's
+    tyre; the track widths, wheel radius and inertia of ``base`` (needed by the two-track only)."""
+    import vehicle
+
+    p = vehicle.load(base)
+    return p.replace(name="vd_ocp_1_car", mass_kg=1500.0, yaw_inertia_kg_m2=2500.0,
+                     wheelbase_m=2.6, cg_to_front_axle_m=1.2, cg_height_m=0.55,
+                     drag_area_m2=2.0 * 0.43 / p.air_density_kg_m3,
+                     rolling_resistance_coefficient=0.0, drive_layout="rear",
+                     brake_front_fraction=0.7, static_camber_front_rad=0.0,
+                     static_camber_rear_rad=0.0, tyre_front=tyre_name, tyre_rear=tyre_name)
+
+
+def curvilinear(m, power_limit_w: float = 150e3, name: str | None = None) -> ocp.CurvilinearModel:
+    """A :class:`scenarios.ocp.CurvilinearModel` of the vehicle model ``m``."""
+    dynamic = tuple(m.dynamic_state_names)
+    index = {n: m.state_index(n) for n in dynamic}
+    nd = len(dynamic)
+    i_vx, i_vy, i_r = (dynamic.index(n) for n in ("vx_m_s", "vy_m_s", "yaw_rate_rad_s"))
+    wheel_radius = m.params.wheel_radius_m
+
+    def full_state(x, bk):
+        parts = [0.0] * m.n_states
+        for j, n in enumerate(dynamic):
+            parts[index[n]] = x[j]
+        if bk is backend.CASADI:
+            return ca.vertcat(*parts)
+        return np.array([np.asarray(p, float) * np.ones_like(np.asarray(x[0], float)) for p in parts])
+
+    def derivatives(x, u, curvature):
+        bk = backend.select(*[x[i] for i in range(nd + 3)], u[0], u[1])
+        vx, vy, r = x[i_vx], x[i_vy], x[i_r]
+        n, xi, delta = x[nd], x[nd + 1], x[nd + 2]
+        inputs = m.control(delta, u[1])
+        dx = m.rhs(full_state(x, bk), inputs)
+        ds = (vx * bk.cos(xi) - vy * bk.sin(xi)) / (1.0 - n * curvature)
+        body = [dx[index[name]] for name in dynamic]
+        return body + [vx * bk.sin(xi) + vy * bk.cos(xi), r - curvature * ds, u[0]], ds
+
+    def path_values(x, u):
+        return [u[1] * x[i_vx] / power_limit_w]
+
+    def outputs(x, u, curvature):
+        x = np.asarray(x, float)
+        u = np.asarray(u, float)
+        inputs = m.control(x[nd + 2], u[1])
+        out = m.outputs(full_state(list(x), backend.NUMPY), inputs)
+        out = {k: np.asarray(v, float) for k, v in out.items()}
+        result = {k: out[k] for k in ("speed_m_s", "slip_angle_front_rad", "slip_angle_rear_rad",
+                                      "lateral_acceleration_m_s2",
+                                      "longitudinal_acceleration_m_s2")}
+        result.update({k: v for k, v in out.items() if k.startswith(("wheel_load_", "slip_ratio_",
+                                                                      "tyre_force_"))})
+        for axle, tyre_object, corners in (("front", m.params.tyre_front, ("fl", "fr")),
+                                           ("rear", m.params.tyre_rear, ("rl", "rr"))):
+            use = []
+            for c in corners:
+                fz = out[f"wheel_load_{c}_n"]
+                force = np.hypot(out[f"tyre_force_x_{c}_n"], out[f"tyre_force_y_{c}_n"])
+                use.append(force / _peak_side_force(tyre_object, fz))
+            result[f"friction_utilisation_{axle}"] = np.maximum(*use)
+        result["power_fraction"] = u[1] * x[i_vx] / power_limit_w
+        return result
+
+    scale = []
+    for n in dynamic:
+        scale.append({"vx_m_s": 20.0, "vy_m_s": 1.0, "yaw_rate_rad_s": 1.0}.get(n, 20.0 / wheel_radius))
+    return ocp.CurvilinearModel(
+        name=name or f"{m.name} ({m.params.tyre_front.name} tyres)",
+        state_names=dynamic + CURVILINEAR_STATES, control_names=CONTROL_NAMES,
+        time_derivatives=derivatives,
+        path_constraints=(ocp.PathConstraint("power_fraction", -math.inf, 1.0),),
+        path_values=path_values, outputs=outputs,
+        state_scale=tuple(scale) + (3.0, 0.3, 0.2), control_scale=(1.0, 5000.0))
+
+
+def _peak_side_force(t, fz):
+    """The pure-slip side-force peak [N] of tyre t at load fz (numeric search over alpha)."""
+    fz = np.maximum(np.asarray(fz, float), 1.0)
+    alpha = np.linspace(0.0, 0.6, 241)[:, None]
+    fy = np.abs(np.asarray(t.fy0(alpha, fz[None, :] if fz.ndim else fz)))
+    return fy.max(axis=0)
+
+
+def problem(m, road: ocp.Road, intervals: int = 150, guess: ocp.OCPResult | None = None,
+            initial_speed_m_s: float = 25.0, transcription=ocp.Transcription(),
+            power_limit_w: float = 150e3, steer_limit_rad: float = 0.5,
+            force_bounds_n=(-15000.0, 7000.0)) -> ocp.Problem:
+    """The VD-OCP-1 problem (bounds, costs, initial state) on vehicle model ``m``.
+
+    guess: a previous solution on the same road and N (states matched by name: vx, vy, r, n, xi,
+    delta and the controls; wheel speeds from vx / R); otherwise the benchmark's constant guess.
+    """
+    cm = curvilinear(m, power_limit_w)
+    x0, _ = m.straight_running(initial_speed_m_s)
+    dynamic = m.dynamic_state_names
+    initial = {n: float(x0[m.state_index(n)]) for n in dynamic}
+    initial.update({n: 0.0 for n in CURVILINEAR_STATES})
+    names = {"vx_m_s": "longitudinal_velocity_m_s", "vy_m_s": "lateral_velocity_m_s",
+             "yaw_rate_rad_s": "yaw_rate_rad_s"}
+    R = m.params.wheel_radius_m
+    if guess is None:
+        initial_guess = {"vx_m_s": 20.0}
+        initial_guess.update({n: 20.0 / R for n in dynamic if n.startswith("wheel_speed")})
+    else:
+        source = guess.states
+        initial_guess = {}
+        for n in dynamic:
+            key = names.get(n, n)
+            if key in source:
+                initial_guess[n] = source[key]
+            elif n in source:
+                initial_guess[n] = source[n]
+        vx = initial_guess.get("vx_m_s", 20.0)
+        for n in dynamic:
+            if n.startswith("wheel_speed"):
+                initial_guess[n] = np.asarray(vx) / R
+        for n in CURVILINEAR_STATES:
+            if n in source:
+                initial_guess[n] = source[n]
+        for n in CONTROL_NAMES:
+            if n in guess.controls:
+                initial_guess[n] = guess.controls[n]
+    return ocp.Problem(
+        model=cm, road=road, intervals=intervals, transcription=transcription,
+        initial_state=initial,
+        state_bounds={"vx_m_s": (5.0, 50.0), "heading_error_rad": (-math.pi / 2, math.pi / 2),
+                      "steer_angle_rad": (-steer_limit_rad, steer_limit_rad)},
+        control_bounds={"steer_rate_rad_s": (-1.0, 1.0), "longitudinal_force_n": tuple(force_bounds_n)},
+        control_square_weights={"steer_rate_rad_s": 1e-4},
+        control_rate_weights={"longitudinal_force_n": (1e-4, 1000.0)},
+        initial_guess=initial_guess, lateral_offset_state="lateral_offset_m")

@@ -1,0 +1,451 @@
+"""Exact sensitivities of steady-state handling metrics to tyre coefficients (CasADi, implicit
+function theorem), and the batched steady-state solver the sweeps use.
+
+    from scenarios import sensitivity
+    result = sensitivity.sensitivities("midsize_sedan", model="single_track",
+                                       quantities=("front.cornering_stiffness",
+                                                   "rear.cornering_stiffness", "front.peak"))
+    result.metrics["understeer_gradient_deg_per_g"], result.normalised[...]
+    sensitivity.bar_chart(result, "sensitivities.png")
+
+**Steady-state equations** (constant speed V, ISO 4138 quasi-steady state). Unknowns
+z = (the model's dynamic states, road-wheel steer angle delta, longitudinal force command F);
+the path states do not enter the dynamics. With u = m.control(delta, F):
+
+    g(z, a; theta) = [ d(dynamic states)/dt from m.rhs(x, u) ;  speed - V ;  a_y(x, u) - a ] = 0
+
+where a_y is the model's ``lateral_acceleration_m_s2`` output and theta the tyre factors (CasADi
+symbols multiplying coefficient fields, :func:`scenarios.sweep.apply_factors`), so g is m.rhs
+itself built on symbols — no second copy of the model.
+
+**Metrics** at a reference lateral acceleration a_ref (default 1 m/s², inside the linear range;
+a_ref = 0 exactly is avoided because the combined-slip formula's sqrt(sigma_x^2 + sigma_y^2) is
+not differentiable at zero slip, where its exact jacobian is not finite):
+
+* understeer gradient K = d delta/d a_y - L/V^2 at constant speed (SAE J670 / ISO 8855: the
+  steer needed beyond the kinematic (Ackermann) steer L/R per unit lateral acceleration);
+  d delta/d a = the delta-row of dz/da = -g_z^-1 g_a (implicit function theorem);
+* yaw-rate gain r/delta of the steady state at a_ref [1/s];
+* sideslip gradient d beta/d a_y;
+* maximum lateral acceleration: the fold of the branch z(a) (the turning point where g_z is
+  singular), solved as the extended system (Moore & Spence 1980, SIAM J. Numer. Anal. 17:567)
+  G(z, w, a) = [g ; g_z w ; c^T w - 1] = 0.
+
+**Derivatives** (the implicit function theorem, e.g. Nocedal & Wright, Numerical Optimization,
+2nd ed., §A.2): for a metric h(z, a, theta) at a root of g, dh/dtheta = h_theta - h_z g_z^-1
+g_theta; K itself contains g_z^-1, so CasADi differentiates that expression symbolically (second
+derivatives of m.rhs, exact). For the fold, d a_max/dtheta = -[G_y^-1 G_theta] of the a row.
+The test checks them against central differences of sweep results.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from scenarios.errors import ScenarioError
+
+STANDARD_GRAVITY_M_S2 = 9.80665   # ISO 80000-3; converts rad/(m/s^2) to deg/g
+DEG = 180.0 / math.pi
+
+
+def _casadi():
+    import casadi
+    return casadi
+
+
+def _vehicle():
+    try:
+        import vehicle
+    except ImportError as error:  # pragma: no cover - the vehicle package is part of the project
+        raise ScenarioError(f"the vehicle package is not available ({error})") from None
+    return vehicle
+
+
+def build_model(p, model: str):
+    vehicle = _vehicle()
+    if model == "single_track":
+        return vehicle.single_track(p)
+    if model == "two_track":
+        return vehicle.two_track(p)
+    raise ScenarioError(f"model = {model!r}; expected single_track or two_track")
+
+
+def with_factor_symbols(p, quantities, symbols):
+    """Vehicle parameters p with tyres whose quantities are multiplied by symbols/arrays."""
+    from scenarios.sweep import apply_factors, axle_factors
+    front, rear = axle_factors({q: symbols[i] for i, q in enumerate(quantities)})
+    return p.with_tyres(front=apply_factors(p.tyre_front, front),
+                        rear=apply_factors(p.tyre_rear, rear))
+
+
+class SteadyStateEquations:
+    """g(z, a; theta) of the module docstring for vehicle parameters p, model kind and speed,
+    with the tyre factors ``quantities`` (sweep parameter names, e.g. "front.cornering_stiffness")
+    as symbols; exact metric and derivative Functions, and a Newton solver batched over cases."""
+
+    def __init__(self, p, model: str = "single_track", quantities=(), speed_m_s: float = 80 / 3.6):
+        ca = _casadi()
+        self.p, self.model_kind, self.speed_m_s = p, model, float(speed_m_s)
+        self.quantities = tuple(quantities)
+        k = len(self.quantities)
+        theta = ca.SX.sym("theta", max(k, 1))
+        symbolic = with_factor_symbols(p, self.quantities, [theta[i] for i in range(k)])
+        m = build_model(symbolic, model)
+        self.numeric_model = build_model(p, model)
+        self.dynamic = [m.state_names.index(n) for n in m.dynamic_state_names]
+        nd = len(self.dynamic)
+        self.nz = nz = nd + 2
+        self.steer_index, self.force_index = nd, nd + 1
+        names = list(m.dynamic_state_names)
+        self.z_names = names + ["steer_angle_rad", "longitudinal_force_n"]
+        z = ca.SX.sym("z", nz)
+        a = ca.SX.sym("a")
+        parts = [ca.SX(0)] * m.n_states
+        for j, i in enumerate(self.dynamic):
+            parts[i] = z[j]
+        x = ca.vertcat(*parts)
+        u = m.control(z[self.steer_index], z[self.force_index])
+        dx = m.rhs(x, u)
+        out = m.outputs(x, u)
+        speed = out["speed_m_s"]
+        ay = out["lateral_acceleration_m_s2"]
+        g = ca.vertcat(*[dx[i] for i in self.dynamic], speed - self.speed_m_s, ay - a)
+        gz = ca.jacobian(g, z)
+        ga = ca.jacobian(g, a)
+        gt = ca.jacobian(g, theta)
+        self._g = ca.Function("g", [z, a, theta], [g, gz])
+        # metrics at a root (module docstring)
+        dz_da = -ca.solve(gz, ga)
+        wheelbase = float(p.wheelbase_m)
+        yaw = out["yaw_rate_rad_s"]
+        sideslip = out["sideslip_angle_rad"]
+        understeer = dz_da[self.steer_index] - wheelbase / self.speed_m_s ** 2
+        gain = yaw / z[self.steer_index]
+        sideslip_gradient = ca.jacobian(sideslip, z) @ dz_da
+        h = ca.vertcat(understeer, gain, sideslip_gradient)
+        dz_dt = -ca.solve(gz, gt)
+        dh_dt = ca.jacobian(h, theta) + ca.jacobian(h, z) @ dz_dt
+        self._metrics = ca.Function("metrics", [z, a, theta], [h, dh_dt])
+        # fold (maximum lateral acceleration): y = (z, w, a), c fixed
+        w = ca.SX.sym("w", nz)
+        c = ca.SX.sym("c", nz)
+        y = ca.vertcat(z, w, a)
+        G = ca.vertcat(g, gz @ w, ca.dot(c, w) - 1.0)
+        Gy = ca.jacobian(G, y)
+        Gt = ca.jacobian(G, theta)
+        self._fold = ca.Function("fold", [y, theta, c], [G, Gy])
+        self._fold_derivative = ca.Function("fold_derivative", [y, theta, c],
+                                            [-ca.solve(Gy, Gt)[2 * nz, :]])
+        self._maps = {}
+
+    # ------------------------------------------------------------------ batched evaluation
+    def _mapped(self, function, m: int):
+        key = (function.name(), m)
+        if key not in self._maps:
+            self._maps[key] = function.map(m)
+        return self._maps[key]
+
+    @staticmethod
+    def _blocks(matrix, rows: int, m: int, cols: int) -> np.ndarray:
+        """(M, rows, cols) from a mapped Function's (rows, cols*M) output."""
+        return np.asarray(matrix).reshape(rows, m, cols).transpose(1, 0, 2)
+
+    def theta(self, factors, m: int) -> np.ndarray:
+        k = max(len(self.quantities), 1)
+        if factors is None or len(self.quantities) == 0:
+            return np.ones((k, m))
+        return np.broadcast_to(np.asarray(factors, float).reshape(len(self.quantities), -1),
+                               (k, m)).copy()
+
+    def residual(self, z, a, theta):
+        m = z.shape[1]
+        g, gz = self._mapped(self._g, m)(z, np.broadcast_to(a, (1, m)), theta)
+        return np.asarray(g), self._blocks(gz, self.nz, m, self.nz)
+
+    def initial_guess(self, a, m: int) -> np.ndarray:
+        """Straight running at the speed (the numeric model with the unchanged tyres), steered by
+        the kinematic steer L a/V^2."""
+        nm = self.numeric_model
+        x0, u0 = nm.straight_running(self.speed_m_s)
+        lo = np.asarray(nm.control(0.0, 0.0), float)
+        hi = np.asarray(nm.control(0.0, 1000.0), float)
+        force = float((np.asarray(u0, float) - lo) @ (hi - lo) / ((hi - lo) @ (hi - lo)) * 1000)
+        z = np.empty((self.nz, m))
+        z[: self.nz - 2] = np.asarray(x0, float)[self.dynamic][:, None]
+        z[self.steer_index] = self.p.wheelbase_m * np.asarray(a) / self.speed_m_s ** 2
+        z[self.force_index] = force
+        yaw = nm.dynamic_state_names.index("yaw_rate_rad_s")
+        z[yaw] = np.asarray(a) / self.speed_m_s
+        return z
+
+    def newton(self, z, a, theta, tolerance=1e-9, iterations=40):
+        """Solve g(z, a; theta) = 0 for every case (columns), damped Newton with backtracking.
+        Returns (z, converged (M,), sign of det g_z (M,))."""
+        z = np.array(z, float)
+        m = z.shape[1]
+        g, J = self.residual(z, a, theta)
+        norm = np.abs(g).max(axis=0)
+        norm[~np.isfinite(norm)] = np.inf
+        for _ in range(iterations):
+            active = norm > tolerance
+            if not active.any():
+                break
+            with np.errstate(all="ignore"):
+                try:
+                    step = np.linalg.solve(J, -g.T[..., None])[..., 0].T
+                except np.linalg.LinAlgError:
+                    step = np.stack([np.linalg.lstsq(J[i], -g[:, i], rcond=None)[0]
+                                     for i in range(m)], axis=1)
+            step[:, ~active] = 0.0
+            step[~np.isfinite(step)] = 0.0
+            scale = np.ones(m)
+            accepted = ~active
+            for _ in range(12):
+                trial = z + scale * step
+                g_t, J_t = self.residual(trial, a, theta)
+                n_t = np.abs(g_t).max(axis=0)
+                n_t[~np.isfinite(n_t)] = np.inf
+                better = ~accepted & ((n_t < (1 - 1e-4 * scale) * norm) | (n_t < tolerance))
+                z[:, better] = trial[:, better]
+                g[:, better], J[better], norm[better] = g_t[:, better], J_t[better], n_t[better]
+                accepted |= better
+                if accepted.all():
+                    break
+                scale = np.where(accepted, scale, 0.5 * scale)
+            if not accepted[active].any():
+                break
+        with np.errstate(all="ignore"):
+            sign = np.sign(np.linalg.det(J))
+        return z, norm <= tolerance * 10, sign
+
+    def solve(self, a_target, theta, steps: int = 4):
+        """Steady states at lateral acceleration a_target (same for every case) by natural
+        continuation from straight running in ``steps`` equal steps. A case fails where Newton
+        does not converge or det g_z changes sign (the branch turned: a_target is unreachable).
+        Returns (z, ok, reason)."""
+        m = theta.shape[1]
+        levels = np.linspace(0.0, float(a_target), steps + 1)[1:]
+        z = self.initial_guess(levels[0], m)
+        ok = np.ones(m, bool)
+        reason = np.full(m, "", dtype=object)
+        sign0 = None
+        for level in levels:
+            z, converged, sign = self.newton(z, level, theta)
+            if sign0 is None:
+                sign0 = sign
+            lost = ok & ~converged
+            reason[lost] = (f"unreachable target: no steady state at lateral acceleration "
+                            f"{level:g} m/s^2 (Newton did not converge)")
+            turned = ok & converged & (sign != sign0)
+            reason[turned] = (f"unreachable target: the steady-state branch turns before "
+                              f"{level:g} m/s^2")
+            ok &= converged & (sign == sign0)
+        return z, ok, reason
+
+    def metrics(self, z, a, theta):
+        """(understeer gradient [rad/(m/s^2)], yaw-rate gain [1/s], sideslip gradient
+        [rad/(m/s^2)]) per case, and their derivatives (M, 3, k) with respect to theta."""
+        m = z.shape[1]
+        h, dh = self._mapped(self._metrics, m)(z, np.broadcast_to(a, (1, m)), theta)
+        k = max(len(self.quantities), 1)
+        return np.asarray(h), self._blocks(dh, 3, m, k)
+
+    def maximum_lateral_acceleration(self, theta, a_start=1.0, a_step=0.5, a_limit=20.0,
+                                     refinements=16):
+        """a_max per case: march the branch up in a (warm starts) until it fails, bisect the last
+        step ``refinements`` times (the last converged level: a_max to a_step/2^refinements),
+        then solve the fold system for the exact turning point and its derivative. Where the
+        branch ends without a smooth fold (a tyre force command held at its limit, say) the
+        bisected level is a_max and its derivative is NaN. Returns (a_max, d a_max/d theta
+        (M, k), ok)."""
+        m = theta.shape[1]
+        z, ok, _ = self.solve(a_start, theta)
+        sign0 = self.newton(z, a_start, theta)[2]
+        level = np.full(m, float(a_start))
+        step = np.full(m, float(a_step))
+        running = ok.copy()
+        for _ in range(400):
+            if not running.any():
+                break
+            trial_level = np.where(running, level + step, level)
+            trial, converged, sign = self.newton(z, trial_level[None, :], theta)
+            good = running & converged & (sign == sign0)
+            z[:, good], level[good] = trial[:, good], trial_level[good]
+            shrink = running & ~good
+            step[shrink] *= 0.5
+            running &= ~(shrink & (step < a_step / 2 ** refinements))
+            running &= level < a_limit
+        # fold: null vector of g_z at the last point, then Newton on the extended system
+        _, J = self.residual(z, level[None, :], theta)
+        w = np.stack([np.linalg.svd(J[i])[2][-1] if np.all(np.isfinite(J[i]))
+                      else np.ones(self.nz) for i in range(m)], axis=1)
+        c = w.copy()
+        y = np.vstack([z, w, level[None, :]])
+        fold = self._mapped(self._fold, m)
+        ny = 2 * self.nz + 1
+        G = np.asarray(fold(y, theta, c)[0])
+        start_norm = np.abs(G).max(axis=0)
+        active = np.isfinite(start_norm)
+        for _ in range(30):
+            G, Gy = fold(y, theta, c)
+            G = np.asarray(G)
+            norm = np.abs(G).max(axis=0)
+            active &= np.isfinite(norm) & (norm < 100 * start_norm + 1e-6)
+            active &= norm > 1e-10
+            if not active.any():
+                break
+            B = self._blocks(Gy, ny, m, ny)
+            for i in np.flatnonzero(active):
+                try:
+                    y[:, i] = y[:, i] + np.linalg.solve(B[i], -G[:, i])
+                except np.linalg.LinAlgError:
+                    active[i] = False
+        G = np.asarray(fold(y, theta, c)[0])
+        fold_ok = (np.abs(G).max(axis=0) < 1e-8) & (np.abs(y[-1] - level) < 1e-3)
+        derivative = self._blocks(self._mapped(self._fold_derivative, m)(y, theta, c), 1, m,
+                                  max(len(self.quantities), 1))[:, 0, :]
+        a_max = np.where(fold_ok, y[-1], level)
+        derivative = np.where(fold_ok[:, None], derivative, np.nan)
+        return a_max, derivative, ok & (level > a_start)
+
+
+METRIC_NAMES = ("understeer_gradient_deg_per_g", "yaw_rate_gain_1_per_s",
+                "max_lateral_acceleration_m_s2")
+_TO_DEG_PER_G = DEG * STANDARD_GRAVITY_M_S2
+
+
+def evaluate(equations: SteadyStateEquations, theta, reference_lateral_acceleration_m_s2=1.0):
+    """Metrics and their derivatives for cases theta (k, M): dict name -> (M,), dict name ->
+    (M, k), failure reasons (M,)."""
+    a_ref = float(reference_lateral_acceleration_m_s2)
+    z, ok, reason = equations.solve(a_ref, theta)
+    h, dh = equations.metrics(z, a_ref, theta)
+    a_max, da_max, ok_max = equations.maximum_lateral_acceleration(theta, a_start=a_ref)
+    L = float(equations.p.wheelbase_m)
+    K = h[0]
+    values = {
+        "understeer_gradient_deg_per_g": K * _TO_DEG_PER_G,
+        "yaw_rate_gain_1_per_s": h[1],
+        "sideslip_gradient_deg_per_g": h[2] * _TO_DEG_PER_G,
+        "max_lateral_acceleration_m_s2": np.where(ok_max, a_max, np.nan),
+        "characteristic_speed_m_s": np.where(K > 0, np.sqrt(np.abs(L / K)), np.nan),
+        "critical_speed_m_s": np.where(K < 0, np.sqrt(np.abs(L / K)), np.nan),
+    }
+    derivatives = {
+        "understeer_gradient_deg_per_g": dh[:, 0, :] * _TO_DEG_PER_G,
+        "yaw_rate_gain_1_per_s": dh[:, 1, :],
+        "max_lateral_acceleration_m_s2": np.where(ok_max[:, None], da_max, np.nan),
+    }
+    for name in values:
+        values[name] = np.where(ok, values[name], np.nan)
+    reason = np.where(ok, reason, reason)
+    return values, derivatives, reason.astype(str)
+
+
+# --------------------------------------------------------------------------------------------
+# The sweep's steady_state scenario
+
+_CACHE: dict = {}
+
+
+def _parameters_key(p) -> str:
+    import dataclasses
+    plain = [(f.name, getattr(p, f.name)) for f in dataclasses.fields(p)
+             if isinstance(getattr(p, f.name), (int, float, str))]
+    tyres = (p.tyre_front.coefficients, p.tyre_rear.coefficients)
+    return repr((plain, tyres))
+
+
+def cached_equations(p, model, quantities, speed_m_s) -> SteadyStateEquations:
+    """SteadyStateEquations, built once per process for the same inputs (a worker evaluates many
+    chunks of one sweep; building the CasADi functions is the expensive part)."""
+    key = (_parameters_key(p), model, tuple(quantities), float(speed_m_s))
+    if key not in _CACHE:
+        if len(_CACHE) > 8:
+            _CACHE.clear()
+        _CACHE[key] = SteadyStateEquations(p, model, quantities, speed_m_s)
+    return _CACHE[key]
+
+
+def steady_state_cases(inputs: dict, spec) -> dict:
+    """Sweep evaluator (scenario = "steady_state"): the metrics of :func:`evaluate` per case."""
+    from scenarios.sweep import grouped, TYRE_TARGETS
+
+    def group(p, front, rear, part, spec_):
+        quantities = tuple(k for k in part if k.partition(".")[0] in TYRE_TARGETS)
+        equations = cached_equations(p, spec_.model, quantities, spec_.settings["speed_m_s"])
+        m = len(next(iter(part.values())))
+        theta = (np.stack([np.asarray(part[q], float) for q in quantities]) if quantities
+                 else np.ones((1, m)))
+        values, _, reason = evaluate(equations, theta,
+                                     spec_.settings["reference_lateral_acceleration_m_s2"])
+        values["failure"] = reason
+        return values
+
+    return grouped(group)(inputs, spec)
+
+
+# --------------------------------------------------------------------------------------------
+# Sensitivities at one point
+
+@dataclass
+class SensitivityResult:
+    """Metrics at the point, their derivatives d metric/d factor and the normalised (logarithmic)
+    sensitivities d ln(metric)/d ln(factor) = factor/metric d metric/d factor."""
+    quantities: tuple
+    factors: np.ndarray
+    metrics: dict
+    derivatives: dict
+    normalised: dict = field(default_factory=dict)
+
+
+def sensitivities(vehicle_name="midsize_sedan", model="single_track",
+                  quantities=("front.cornering_stiffness", "rear.cornering_stiffness",
+                              "front.peak", "rear.peak"),
+                  factors=None, speed_m_s=80 / 3.6, reference_lateral_acceleration_m_s2=1.0,
+                  front_tyre=None, rear_tyre=None) -> SensitivityResult:
+    """Exact derivatives of the steady-state metrics with respect to tyre factors (CasADi, IFT)."""
+    vehicle = _vehicle()
+    p = vehicle.load(vehicle_name) if isinstance(vehicle_name, str) else vehicle_name
+    if front_tyre is not None or rear_tyre is not None:
+        p = p.with_tyres(front=front_tyre, rear=rear_tyre)
+    quantities = tuple(quantities)
+    factors = np.ones(len(quantities)) if factors is None else np.asarray(factors, float)
+    equations = SteadyStateEquations(p, model, quantities, speed_m_s)
+    values, derivatives, reason = evaluate(equations, factors.reshape(-1, 1),
+                                           reference_lateral_acceleration_m_s2)
+    if reason[0]:
+        raise ScenarioError(reason[0])
+    metrics = {k: float(v[0]) for k, v in values.items()}
+    derivs = {k: v[0] for k, v in derivatives.items()}
+    normalised = {k: factors * derivs[k] / metrics[k] for k in derivs}
+    return SensitivityResult(quantities, factors, metrics, derivs, normalised)
+
+
+def bar_chart(result: SensitivityResult, path=None, title=None):
+    """Grouped bars of the normalised sensitivities (one group per tyre quantity)."""
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8.5, 4.5))
+    names = list(result.normalised)
+    width = 0.8 / len(names)
+    x = np.arange(len(result.quantities))
+    for i, name in enumerate(names):
+        ax.bar(x + (i - (len(names) - 1) / 2) * width, result.normalised[name], width,
+               label=name.replace("_", " "))
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xticks(x)
+    ax.set_xticklabels([q.replace(".", "\n").replace("_", " ") for q in result.quantities])
+    ax.set_ylabel("normalised sensitivity d ln(metric) / d ln(factor) [-]")
+    ax.set_xlabel("tyre quantity (factor on the coefficients)")
+    ax.set_title(title or "Which tyre quantity matters most (steady-state cornering)")
+    ax.legend(fontsize=8)
+    ax.grid(True, axis="y", alpha=0.3)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig

@@ -1,0 +1,146 @@
+"""Steady-state circular driving (ISO 4138): constant radius with rising speed and constant speed
+with rising steer, solved directly as steady states of the model (see
+:mod:`scenarios.steady_state_solver`), cross-checked by a slow steer-ramp simulation.
+
+Definitions (ISO 4138:2021; Pacejka, Tyre and Vehicle Dynamics, 3rd ed., sect. 1.3):
+  * understeer gradient K = d(delta - L/R)/d(a_y) with R = V/r the path radius (at constant
+    radius L/R is constant; at constant speed L/R = L r/V); road-wheel steer angle; reported in
+    deg/g and fitted by least squares over the linear range 0 < a_y <= linear_range;
+  * sideslip gradient d(beta)/d(a_y), same range, deg/g;
+  * characteristic speed sqrt(L/K) for K > 0 (the speed of maximum yaw-rate gain),
+    critical speed sqrt(-L/K) for K < 0 (the speed at which the yaw-rate gain becomes
+    infinite); each null when it does not exist;
+  * maximum lateral acceleration: the last steady state of the constant-radius branch (the
+    continuation stops where no steady state exists beyond, to 0.005 m/s^2).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from scenarios import metrics as mx
+from scenarios import plots
+from scenarios import vehicle_access as va
+from scenarios.errors import ScenarioError
+from scenarios.registry import MODEL, COMBINED_SLIP, Parameter, ScenarioResult, scenario
+from scenarios.steady_state_solver import SteadyStateSolver
+
+DEG = 180.0 / math.pi
+
+
+def gradients(curve, wheelbase_m, gravity_m_s2, linear_range_m_s2):
+    """(understeer gradient, sideslip gradient) in deg/g of a steady-state branch."""
+    ay = curve["lateral_acceleration_m_s2"]
+    curvature = curve["yaw_rate_rad_s"] / curve["speed_m_s"]          # 1/R of the path
+    understeer = mx.linear_gradient(ay, curve["steer_angle_rad"] - wheelbase_m * curvature,
+                                    0.0, linear_range_m_s2)
+    sideslip = mx.linear_gradient(ay, curve["sideslip_angle_rad"], 0.0, linear_range_m_s2)
+    return understeer * DEG * gravity_m_s2, sideslip * DEG * gravity_m_s2
+
+
+def speeds(understeer_deg_per_g, wheelbase_m, gravity_m_s2):
+    """(characteristic speed, critical speed) in m/s; None where it does not exist."""
+    k = understeer_deg_per_g / DEG / gravity_m_s2       # rad per m/s^2
+    if abs(k) < 1e-12:
+        return None, None
+    if k > 0:
+        return math.sqrt(wheelbase_m / k), None
+    return None, math.sqrt(-wheelbase_m / k)
+
+
+def ramp_simulation(m, solver, speed_m_s, steer_end_rad, rate_rad_s, settle_s=1.0):
+    """Constant speed, steer rising slowly from straight running (ISO 4138 ramp method)."""
+    x0, u0 = m.straight_running(speed_m_s)
+    feed = va.speed_input_force(m, x0, u0)
+    t_end = settle_s + steer_end_rad / rate_rad_s
+    steer = lambda t, x: rate_rad_s * max(t - settle_s, 0.0)
+    controller = va.SpeedController(m, speed_m_s, feed, steer)
+    result = va.simulate(m, x0, t_end, controller, "slow steer ramp",
+                         t_eval=np.linspace(0.0, t_end, int(t_end * 20) + 1), max_step=0.05)
+    return result
+
+
+@scenario("steady_state_cornering",
+          "ISO 4138 steady circular driving: handling diagram, understeer gradient, max a_y",
+          parameters=(
+              Parameter("radius_m", 100.0, "m", "constant-radius test radius", 1.0, 10000.0),
+              Parameter("speed_m_s", 22.22, "m/s", "constant-speed test speed (80 km/h)", 1.0,
+                        90.0),
+              Parameter("linear_range_m_s2", 2.0, "m/s^2",
+                        "upper end of the linear range for the gradients", 0.3, 5.0),
+              Parameter("ramp_check", True, "-", "cross-check with a slow steer-ramp simulation"),
+              Parameter("ramp_rate_deg_s", 0.1, "deg/s", "road-wheel steer rate of the ramp",
+                        0.01, 5.0),
+              MODEL, COMBINED_SLIP))
+def steady_state_cornering(setup, p):
+    params = setup.parameters(p.combined_slip)
+    m = va.build_model(params, p.model)
+    wheelbase = va.wheelbase_m(params)
+    gravity = va.gravity_m_s2(params)
+    if p.radius_m < wheelbase:
+        raise ScenarioError(f"parameter radius_m = {p.radius_m:g} m is below the wheelbase "
+                            f"{wheelbase:g} m; expected a radius in [{wheelbase:g}, 10000] m")
+    solver = SteadyStateSolver(m)
+    radius = solver.constant_radius(p.radius_m)
+    speed = solver.constant_speed(p.speed_m_s)
+    for name, curve in (("constant radius", radius), ("constant speed", speed)):
+        if curve["lateral_acceleration_m_s2"].max() < p.linear_range_m_s2:
+            raise ScenarioError(f"the {name} branch ends at a_y = "
+                                f"{curve['lateral_acceleration_m_s2'].max():.3g} m/s^2, below the "
+                                f"linear range {p.linear_range_m_s2:g} m/s^2 ({curve.limit_reason})")
+    understeer, sideslip = gradients(radius, wheelbase, gravity, p.linear_range_m_s2)
+    characteristic, critical = speeds(understeer, wheelbase, gravity)
+    understeer_s, sideslip_s = gradients(speed, wheelbase, gravity, p.linear_range_m_s2)
+    metrics = {
+        "understeer_gradient_deg_per_g": understeer,
+        "sideslip_gradient_deg_per_g": sideslip,
+        "max_lateral_acceleration_m_s2": float(radius["lateral_acceleration_m_s2"].max()),
+        "characteristic_speed_m_s": characteristic,
+        "critical_speed_m_s": critical,
+        "constant_speed_understeer_gradient_deg_per_g": understeer_s,
+        "constant_speed_sideslip_gradient_deg_per_g": sideslip_s,
+        "constant_speed_max_lateral_acceleration_m_s2":
+            float(speed["lateral_acceleration_m_s2"].max()),
+        "max_lateral_acceleration_speed_m_s": float(radius["speed_m_s"][-1]),
+    }
+    ramp_columns = None
+    if p.ramp_check:
+        ay_s = speed["lateral_acceleration_m_s2"]
+        ay_top = 0.9 * ay_s.max()
+        steer_top = float(np.interp(ay_top, ay_s, speed["steer_angle_rad"]))
+        result = ramp_simulation(m, solver, p.speed_m_s, steer_top, p.ramp_rate_deg_s / DEG)
+        out = result.outputs
+        ramp_columns = {"steer_angle_rad": np.asarray(out["steer_angle_rad"]),
+                        "lateral_acceleration_m_s2": np.asarray(out["lateral_acceleration_m_s2"]),
+                        "time_s": result.t}
+        ay_ramp = ramp_columns["lateral_acceleration_m_s2"]
+        use = (ay_ramp >= 1.0) & (ay_ramp <= ay_top)
+        if use.sum() < 5:
+            raise ScenarioError("the ramp simulation reached too little lateral acceleration "
+                                "for a cross-check")
+        steady = np.interp(ay_ramp[use], ay_s, speed["steer_angle_rad"])
+        difference = (ramp_columns["steer_angle_rad"][use] - steady) * DEG
+        metrics["ramp_check_max_steer_difference_deg"] = float(np.max(np.abs(difference)))
+        metrics["ramp_check_max_relative_steer_difference_ratio"] = float(
+            np.max(np.abs(difference) / (steady * DEG)))
+        metrics["ramp_check_up_to_lateral_acceleration_m_s2"] = float(ay_top)
+    columns = {}
+    keys = ("speed_m_s", "lateral_acceleration_m_s2", "steer_angle_rad", "sideslip_angle_rad",
+            "yaw_rate_rad_s", "slip_angle_front_rad", "slip_angle_rear_rad",
+            "longitudinal_force_n")
+    for prefix, curve in (("constant_radius", radius), ("constant_speed", speed)):
+        for key in keys:
+            columns[f"{prefix}_{key}"] = curve[key]
+    if ramp_columns is not None:
+        for key, values in ramp_columns.items():
+            columns[f"ramp_{key}"] = values
+    title = (f"Steady-state cornering (ISO 4138), {params.name if hasattr(params, 'name') else ''}"
+             f", {m.name}: K = {understeer:.2f} deg/g, a_y,max = "
+             f"{metrics['max_lateral_acceleration_m_s2']:.2f} m/s^2")
+    figure = plots.handling_diagram(radius.columns, speed.columns, ramp_columns, title, p.radius_m,
+                                    p.speed_m_s, wheelbase, gravity)
+    return ScenarioResult(metrics, columns, figure,
+                          inputs={"limit_constant_radius": radius.limit_reason,
+                                  "limit_constant_speed": speed.limit_reason})

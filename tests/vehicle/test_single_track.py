@@ -1,0 +1,98 @@
+"""Single-track model: closed forms of the linear model, the nonlinear model's small-steer limit."""
+
+import math
+
+import numpy as np
+import pytest
+
+import vehicle
+from tests.vehicle.conftest import step_steer
+
+
+def paper_cornering_stiffness(t, fz):
+    """BCD = a3 sin(a4 arctan(a5 Fz)) (eq. 7), from the coefficients directly, N/rad per tyre."""
+    c = t.coefficients.side_force
+    return c.a3 * math.sin(c.a4 * math.atan(c.a5 * fz))
+
+
+def closed_form(p, cf, cr, speed, steer):
+    """Steady-state yaw rate and lateral velocity of the linear single-track model:
+    r = V delta / (L + K V^2), K = m/L (b/Cf - a/Cr); vy = r (b - a m V^2 / (L Cr))."""
+    m, a, b, L = p.mass_kg, p.cg_to_front_axle_m, p.cg_to_rear_axle_m, p.wheelbase_m
+    K = m / L * (b / cf - a / cr)
+    r = speed * steer / (L + K * speed ** 2)
+    return r, r * (b - a * m * speed ** 2 / (L * cr)), K
+
+
+def test_linear_cornering_stiffness_is_the_tyres_slope_at_zero_slip(sedan_no_camber):
+    m = vehicle.single_track(sedan_no_camber, linear=True)
+    ff, fr = sedan_no_camber.static_wheel_loads_n
+    assert m.cornering_stiffness_front_n_per_rad == pytest.approx(
+        2 * paper_cornering_stiffness(sedan_no_camber.tyre_front, ff), rel=1e-8)
+    assert m.cornering_stiffness_rear_n_per_rad == pytest.approx(
+        2 * paper_cornering_stiffness(sedan_no_camber.tyre_rear, fr), rel=1e-8)
+
+
+@pytest.mark.parametrize("speed, steer", [(10.0, 0.05), (25.0, 0.02), (40.0, -0.01)])
+def test_linear_steady_state_matches_the_closed_forms(sedan_no_camber, speed, steer):
+    p = sedan_no_camber
+    m = vehicle.single_track(p, linear=True)
+    cf = 2 * paper_cornering_stiffness(p.tyre_front, p.static_wheel_loads_n[0])
+    cr = 2 * paper_cornering_stiffness(p.tyre_rear, p.static_wheel_loads_n[1])
+    r_expected, vy_expected, K = closed_form(p, cf, cr, speed, steer)
+    assert K > 0                                  # the sedan understeers
+    x, u = m.steady_cornering(speed, steer)
+    assert x[m.state_index("yaw_rate_rad_s")] == pytest.approx(r_expected, rel=1e-9)
+    assert x[m.state_index("vy_m_s")] == pytest.approx(vy_expected, rel=1e-9)
+    # the understeer gradient read from the steady state: delta = L r / V + K a_y
+    ay = m.outputs(x, u)["lateral_acceleration_m_s2"]
+    assert (steer - p.wheelbase_m * r_expected / speed) / ay == pytest.approx(K, rel=1e-9)
+
+
+def test_linear_step_response_settles_to_the_closed_form(sedan_no_camber):
+    p = sedan_no_camber
+    m = vehicle.single_track(p, linear=True)
+    x0, u0 = m.straight_running(20.0)
+    # hold the speed exactly: cancel the resistances (and the vy r term is small in 8 s)
+    x_ss, u_ss = m.steady_cornering(20.0, 0.02)
+    result = vehicle.simulate(m, x0, 6.0, lambda t, x: u_ss, rtol=1e-10, atol=1e-10)
+    assert result.success
+    r_final = result.states["yaw_rate_rad_s"][-1]
+    assert r_final == pytest.approx(x_ss[m.state_index("yaw_rate_rad_s")], rel=1e-6)
+
+
+def test_nonlinear_tends_to_linear_at_small_steer(sedan):
+    linear = vehicle.single_track(sedan, linear=True)
+    nonlinear = vehicle.single_track(sedan)
+    for steer in (0.002, 0.0005):
+        xl, _ = linear.steady_cornering(25.0, steer)
+        xn, _ = nonlinear.steady_cornering(25.0, steer)
+        for name in ("yaw_rate_rad_s", "vy_m_s"):
+            i = linear.state_index(name)
+            assert xn[i] == pytest.approx(xl[i], rel=20 * steer), name
+    # and differs at large steer (the tyre saturates): the check above could fail
+    xl, _ = linear.steady_cornering(25.0, 0.04)
+    xn, _ = nonlinear.steady_cornering(25.0, 0.04)
+    assert abs(xn[2] / xl[2] - 1) > 0.02
+
+
+def test_pure_slip_inverse_gives_the_commanded_force_in_straight_running(sedan_no_camber):
+    m = vehicle.single_track(sedan_no_camber)
+    x0 = m.state_vector(vx_m_s=20.0)
+    for force in (-6000.0, -500.0, 800.0, 3000.0):
+        o = m.outputs(x0, m.control(0.0, force))
+        delivered = o["tyre_force_x_front_n"] + o["tyre_force_x_rear_n"]
+        assert delivered == pytest.approx(force, rel=1e-9)
+
+
+def test_single_track_mirror_symmetry(sedan):
+    m = vehicle.single_track(sedan)
+    x0, u0 = m.straight_running(25.0)
+    left = vehicle.simulate(m, x0, 2.0, step_steer(m, u0[1], 0.04), rtol=1e-9, atol=1e-9)
+    right = vehicle.simulate(m, x0, 2.0, step_steer(m, u0[1], -0.04), rtol=1e-9, atol=1e-9)
+    for name, sign in (("vx_m_s", 1), ("vy_m_s", -1), ("yaw_rate_rad_s", -1), ("x_m", 1),
+                       ("y_m", -1), ("yaw_angle_rad", -1)):
+        np.testing.assert_allclose(right.states[name], sign * left.states[name], rtol=1e-6,
+                                   atol=1e-8)
+    assert left.states["yaw_rate_rad_s"][-1] > 0 and left.outputs[
+        "lateral_acceleration_m_s2"][-1] > 0      # ISO 8855: a left turn is positive

@@ -1,0 +1,245 @@
+"""Standard tyre plots in the manner of the paper's figures (SAE 870421, Figs. 6-24).
+
+Each function returns ``(figure, columns, metrics)``:
+
+* ``figure``  a matplotlib Figure (nothing is shown or saved here);
+* ``columns`` dict name -> 1-D numpy array, all of one length, for a CSV file; every name carries
+  its unit (``slip_angle_deg``, ``side_force_n_fz4000n`` ...);
+* ``metrics`` dict name -> float, the unit in each name.
+
+Axes show slip angles in degrees and slip ratios in percent (as the paper does); everything else
+is SI (N, N m, m). Signs are ISO-W as everywhere in the package: braking slip and brake force are
+negative, Mz = -t Fy is negative for positive slip angle.
+"""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg", force=False)
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from tyre import derived, mf87  # noqa: E402
+
+DEG = math.pi / 180.0
+LOADS_N = (2000.0, 4000.0, 6000.0, 8000.0)
+_POINTS = 601
+
+
+def _colours(n):
+    return [plt.get_cmap("viridis")(x) for x in np.linspace(0.05, 0.85, n)]
+
+
+def _style(ax, xlabel, ylabel, title=None):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title, fontsize=10)
+    ax.grid(True, color="0.88", linewidth=0.7)
+    ax.axhline(0.0, color="0.5", linewidth=0.6)
+    ax.axvline(0.0, color="0.5", linewidth=0.6)
+
+
+def _figure(rows, cols, title, width=11.0, height=8.0):
+    fig, axes = plt.subplots(rows, cols, figsize=(width, height), constrained_layout=True,
+                             squeeze=False)
+    fig.suptitle(title, fontsize=12)
+    return fig, axes
+
+
+def _label(fz):
+    return f"$F_z$ = {fz / 1000:g} kN"
+
+
+def _key(fz):
+    return f"fz{int(round(fz))}n"
+
+
+def pure_slip(tyre, loads_n=LOADS_N, alpha_max_deg=15.0, kappa_range_percent=(-100.0, 50.0),
+              gamma_deg=0.0):
+    """Fy0 and Mz0 against slip angle, Fx0 against slip ratio at several loads (Figs. 6-8)."""
+    c = tyre.coefficients
+    alpha_deg = np.linspace(-alpha_max_deg, alpha_max_deg, _POINTS)
+    kappa_pct = np.linspace(kappa_range_percent[0], kappa_range_percent[1], _POINTS)
+    gamma = gamma_deg * DEG
+    fig, axes = _figure(2, 2, f"Pure slip characteristics, {tyre.name}"
+                        + (f", camber {gamma_deg:g} deg" if gamma_deg else ""))
+    ax_fy, ax_mz, ax_fx, ax_tab = axes[0, 0], axes[0, 1], axes[1, 0], axes[1, 1]
+    columns = {"slip_angle_deg": alpha_deg, "slip_ratio_percent": kappa_pct}
+    metrics = {}
+    rows = []
+    for fz, colour in zip(loads_n, _colours(len(loads_n))):
+        fy = tyre.fy0(alpha_deg * DEG, fz, gamma)
+        mz = tyre.mz0(alpha_deg * DEG, fz, gamma)
+        fx = tyre.fx0(kappa_pct / 100.0, fz)
+        ax_fy.plot(alpha_deg, fy, color=colour, label=_label(fz))
+        ax_mz.plot(alpha_deg, mz, color=colour, label=_label(fz))
+        ax_fx.plot(kappa_pct, fx, color=colour, label=_label(fz))
+        k = _key(fz)
+        columns[f"side_force_n_{k}"] = fy
+        columns[f"aligning_torque_n_m_{k}"] = mz
+        columns[f"longitudinal_force_n_{k}"] = fx
+        values = {
+            f"cornering_stiffness_n_per_deg_{k}": tyre.cornering_stiffness(fz, gamma) * DEG,
+            f"longitudinal_stiffness_n_per_percent_{k}": tyre.longitudinal_stiffness(fz) / 100,
+            f"aligning_stiffness_n_m_per_deg_{k}": tyre.aligning_stiffness(fz, gamma) * DEG,
+            f"peak_side_force_n_{k}": tyre.peak_side_force(fz, gamma),
+            f"peak_longitudinal_force_n_{k}": tyre.peak_longitudinal_force(fz),
+            f"peak_aligning_torque_n_m_{k}": tyre.peak_aligning_torque(fz, gamma),
+            f"peak_slip_angle_deg_{k}": tyre.peak_slip_angle(fz, gamma) / DEG,
+            f"peak_slip_ratio_percent_{k}": tyre.peak_slip_ratio(fz) * 100,
+        }
+        metrics.update({name: float(v) for name, v in values.items()})
+        rows.append([f"{fz / 1000:g}", f"{values[f'cornering_stiffness_n_per_deg_{k}']:.0f}",
+                     f"{values[f'peak_side_force_n_{k}']:.0f}",
+                     f"{values[f'peak_slip_angle_deg_{k}']:.1f}",
+                     f"{values[f'longitudinal_stiffness_n_per_percent_{k}']:.0f}",
+                     f"{values[f'peak_longitudinal_force_n_{k}']:.0f}",
+                     f"{values[f'peak_slip_ratio_percent_{k}']:.1f}",
+                     f"{values[f'aligning_stiffness_n_m_per_deg_{k}']:.1f}"])
+    _style(ax_fy, r"slip angle $\alpha$ [deg]", r"side force $F_{y0}$ [N]",
+           "Side force (cf. Fig. 6)")
+    _style(ax_mz, r"slip angle $\alpha$ [deg]", r"aligning torque $M_{z0}$ [N m]",
+           "Self-aligning torque (cf. Fig. 7)")
+    _style(ax_fx, r"slip ratio $\kappa$ [%]  (< 0 braking)", r"longitudinal force $F_{x0}$ [N]",
+           "Longitudinal force (cf. Fig. 8; driving by eq. (16))")
+    for ax in (ax_fy, ax_mz, ax_fx):
+        ax.legend(fontsize=8, loc="best")
+    ax_tab.axis("off")
+    table = ax_tab.table(
+        cellText=rows, loc="center", cellLoc="center",
+        colLabels=["$F_z$\n[kN]", "BCD$_y$\n[N/deg]", "$D_y$\n[N]", r"$\alpha_m$" + "\n[deg]",
+                   "BCD$_x$\n[N/%]", "$D_x$\n[N]", r"$\kappa_m$" + "\n[%]",
+                   "BCD$_z$\n[N m/deg]"])
+    table.auto_set_font_size(False)
+    table.set_fontsize(8)
+    table.scale(1.0, 2.2)
+    ax_tab.set_title("Typifying quantities (stiffness BCD, peak D, peak slip)", fontsize=10)
+    return fig, columns, metrics
+
+
+def slope_and_trail(tyre, loads_n=LOADS_N, alpha_max_deg=15.0):
+    """dFy0/dalpha and pneumatic trail against slip angle and side force (Figs. 9-12)."""
+    c = tyre.coefficients
+    alpha_deg = np.linspace(0.0, alpha_max_deg, _POINTS)
+    alpha = alpha_deg * DEG
+    fig, axes = _figure(2, 2, f"Slope of the side force and pneumatic trail, {tyre.name}")
+    columns = {"slip_angle_deg": alpha_deg}
+    metrics = {}
+    for fz, colour in zip(loads_n, _colours(len(loads_n))):
+        fy, dfy, mz, trail = derived.slope_and_trail(c, alpha, fz)
+        k = _key(fz)
+        axes[0, 0].plot(alpha_deg, dfy * DEG, color=colour, label=_label(fz))
+        axes[0, 1].plot(fy, dfy * DEG, color=colour, label=_label(fz))
+        axes[1, 0].plot(alpha_deg, trail, color=colour, label=_label(fz))
+        axes[1, 1].plot(fy, trail, color=colour, label=_label(fz))
+        columns[f"side_force_n_{k}"] = fy
+        columns[f"cornering_slope_n_per_deg_{k}"] = dfy * DEG
+        columns[f"aligning_torque_n_m_{k}"] = mz
+        columns[f"pneumatic_trail_m_{k}"] = trail
+        metrics[f"pneumatic_trail_at_zero_slip_m_{k}"] = float(trail[0])
+        # slip angle where the trail vanishes (Mz0 changes sign), if inside the range
+        crossing = np.nonzero(np.diff(np.sign(trail)) != 0)[0]
+        if crossing.size:
+            i = crossing[0]
+            a0 = alpha_deg[i] - trail[i] * (alpha_deg[i + 1] - alpha_deg[i]) / (trail[i + 1] - trail[i])
+            metrics[f"zero_trail_slip_angle_deg_{k}"] = float(a0)
+    _style(axes[0, 0], r"slip angle $\alpha$ [deg]", r"$dF_{y0}/d\alpha$ [N/deg]",
+           r"Slope against slip angle (cf. Fig. 9)")
+    _style(axes[0, 1], r"side force $F_{y0}$ [N]", r"$dF_{y0}/d\alpha$ [N/deg]",
+           r"Slope against side force (cf. Fig. 10)")
+    _style(axes[1, 0], r"slip angle $\alpha$ [deg]", r"pneumatic trail $t = -M_{z0}/F_{y0}$ [m]",
+           "Trail against slip angle (cf. Fig. 11)")
+    _style(axes[1, 1], r"side force $F_{y0}$ [N]", r"pneumatic trail $t = -M_{z0}/F_{y0}$ [m]",
+           "Trail against side force (cf. Fig. 12)")
+    for ax in axes.flat:
+        ax.legend(fontsize=8, loc="best")
+    return fig, columns, metrics
+
+
+def normalized_basic_curves(tyre, loads_n=LOADS_N, sigma_star_max=4.0):
+    """The basic curves Fx0, Fy0 against normalized slip sigma* (Fig. 15; eqs. 16, 19)."""
+    c = tyre.coefficients
+    s = np.linspace(0.0, sigma_star_max, _POINTS)
+    fig, axes = _figure(1, 2, f"Normalized basic characteristics, {tyre.name}", height=4.6)
+    columns = {"normalized_slip": s}
+    metrics = {}
+    for fz, colour in zip(loads_n, _colours(len(loads_n))):
+        fx, fy = derived.normalized_basic_curves(c, s, fz)
+        k = _key(fz)
+        axes[0, 0].plot(s, fy, color=colour, label=rf"$F_{{y0}}$, {_label(fz)}")
+        axes[0, 0].plot(s, fx, color=colour, linestyle="--", label=rf"$F_{{x0}}$, {_label(fz)}")
+        axes[0, 1].plot(s, fy / fy.max(), color=colour, label=rf"$F_{{y0}}$, {_label(fz)}")
+        axes[0, 1].plot(s, fx / fx.max(), color=colour, linestyle="--",
+                        label=rf"$F_{{x0}}$, {_label(fz)}")
+        columns[f"basic_side_force_n_{k}"] = fy
+        columns[f"basic_longitudinal_force_n_{k}"] = fx
+        sigma_xm, sigma_ym = mf87.peak_slips(c, fz)
+        metrics[f"peak_theoretical_slip_x_{k}"] = float(sigma_xm)
+        metrics[f"peak_theoretical_slip_y_{k}"] = float(sigma_ym)
+        metrics[f"direction_factor_limit_{k}"] = float(sigma_ym / sigma_xm)
+    _style(axes[0, 0], r"normalized slip $\sigma^*$ [-]", "basic force [N]",
+           r"$F_{x0}(\sigma^*)$ (dashed), $F_{y0}(\sigma^*)$ (solid) (cf. Fig. 15)")
+    _style(axes[0, 1], r"normalized slip $\sigma^*$ [-]", "basic force / its peak [-]",
+           r"Both peak at $\sigma^*$ = 1")
+    axes[0, 0].legend(fontsize=7, ncol=2, loc="lower right")
+    axes[0, 1].axvline(1.0, color="0.4", linestyle=":", linewidth=0.8)
+    return fig, columns, metrics
+
+
+def combined_slip(tyre, alphas_deg=(2.0, 5.0), fz=4000.0, kappa_min_percent=-100.0,
+                  compare_with=None, compare_label=None):
+    """Combined braking and cornering at fixed slip angles (cf. Figs. 19-24).
+
+    Fx and Fy against kappa, Fy against Fx, Mz against Fx and against kappa. ``compare_with``
+    (another Tyre, e.g. ``tyre.with_combination("ellipse")``) is drawn dashed.
+    """
+    kappa_pct = np.linspace(kappa_min_percent, 0.0, _POINTS)
+    kappa = kappa_pct / 100.0
+    fig, axes = _figure(2, 2, f"Combined braking and cornering, {tyre.name}, "
+                        f"$F_z$ = {fz / 1000:g} kN")
+    columns = {"slip_ratio_percent": kappa_pct}
+    metrics = {}
+    tyres = [(tyre, "", "-")]
+    if compare_with is not None:
+        tyres = [(tyre, getattr(tyre, "combination", "reference"), "-"),
+                 (compare_with, compare_label or getattr(compare_with, "combination", "other"),
+                  "--")]
+    colours = plt.get_cmap("tab10")
+    for j, alpha_deg in enumerate(alphas_deg):
+        for t, label, style in tyres:
+            fx, fy, mz = t.forces(kappa, alpha_deg * DEG, fz)
+            name = rf"$\alpha$ = {alpha_deg:g} deg" + (f" ({label})" if label else "")
+            colour = colours(j)
+            axes[0, 0].plot(kappa_pct, fy, color=colour, linestyle=style, label=name)
+            axes[0, 0].plot(kappa_pct, fx, color=colour, linestyle=style)
+            axes[0, 1].plot(fx, fy, color=colour, linestyle=style, label=name)
+            axes[1, 0].plot(fx, mz, color=colour, linestyle=style, label=name)
+            axes[1, 1].plot(kappa_pct, mz, color=colour, linestyle=style, label=name)
+            key = f"alpha{alpha_deg:g}deg" + (f"_{label}" if label else "")
+            columns[f"longitudinal_force_n_{key}"] = fx
+            columns[f"side_force_n_{key}"] = fy
+            columns[f"aligning_torque_n_m_{key}"] = mz
+            i = int(np.argmin(fx))
+            metrics[f"largest_brake_force_n_{key}"] = float(-fx[i])
+            metrics[f"slip_ratio_at_largest_brake_force_percent_{key}"] = float(kappa_pct[i])
+            metrics[f"side_force_at_zero_slip_ratio_n_{key}"] = float(fy[-1])
+            metrics[f"side_force_at_lock_n_{key}"] = float(fy[0])
+    _style(axes[0, 0], r"slip ratio $\kappa$ [%]  (< 0 braking)", "force [N]",
+           r"$F_x$, $F_y$ against slip ratio (cf. Figs. 19-20)")
+    _style(axes[0, 1], r"longitudinal force $F_x$ [N]", r"side force $F_y$ [N]",
+           r"$F_y$ against $F_x$ (cf. Figs. 21-22)")
+    _style(axes[1, 0], r"longitudinal force $F_x$ [N]", r"aligning torque $M_z$ [N m]",
+           r"$M_z$ against $F_x$ (cf. Figs. 23-24)")
+    _style(axes[1, 1], r"slip ratio $\kappa$ [%]  (< 0 braking)", r"aligning torque $M_z$ [N m]",
+           r"$M_z$ against slip ratio")
+    axes[0, 0].text(0.03, 0.93, r"$F_y$ (> 0)", transform=axes[0, 0].transAxes, fontsize=9)
+    axes[0, 0].text(0.03, 0.05, r"$F_x$ (< 0, braking)", transform=axes[0, 0].transAxes,
+                    fontsize=9)
+    for ax in axes.flat:
+        ax.legend(fontsize=7, loc="best")
+    axes[0, 0].legend(fontsize=7, loc="center left")
+    return fig, columns, metrics

@@ -1,0 +1,353 @@
+"""What the single-track and two-track models share: backend dispatch, slip kinematics with the
+low-speed treatment, the tyre call, path kinematics and the quasi-static load-transfer solve.
+
+**Backends.** ``rhs(x, u)`` takes a state vector (n,) and input (m,) of floats (evaluated with the
+``math`` module: the cheapest path for one vehicle), numpy arrays (n, M) / (m, M) or (m,) (a batch
+of M vehicles, broadcasting; also when the tyre's coefficient fields are arrays (M,)) or CasADi
+SX/MX vectors (symbolic). One definition of every equation serves all three (tyre.backend).
+
+**Low-speed treatment** (one treatment, width ``low_speed_m_s`` = v0, a model parameter).
+The slip ratio and slip angle divide by the wheel's forward speed |V_x|. Below v0 that divisor is
+replaced by the C1 blend ``V_den = (V_x^2 + v0^2) / (2 v0)`` (equal to |V_x| in value and slope at
+|V_x| = v0, never below v0/2), so
+
+    kappa = (omega R - V_x) / V_den,      alpha = atan2(-V_y, V_den)          (eqs. 16-17)
+
+stay finite at standstill, in reverse and when sliding sideways (|alpha| -> 90 deg). Above v0
+they are the exact definitions (linearisations at road speed are untouched). kappa is bounded
+below by -1 (the tyre's domain; reached only when a wheel spins backwards against the travel).
+Near standstill the tyre then acts as a stiff linear damper on the slip velocity (force
+C_kappa V_sx / V_den), which brings a braked or free vehicle to rest without creep or
+sign-chatter; the brake is a friction torque regularised the same way (see two_track).
+
+**Load transfer** (quasi-static, the algebraic loop with the accelerations). The wheel loads are
+Fz_i = S_i + A_xi a_x + A_yi a_y (static load plus the steady transfer), the accelerations are
+a = (sum of tyre forces(Fz) + external forces) / m. The loop is solved by ``iterations`` steps of
+a proportional-load Newton update written without value branches: the tyres are evaluated once at
+the current loads, each tyre force is taken proportional to its load (F_i(Fz) ~ F_i Fz / Fz_i),
+which makes the loop linear in (a_x, a_y): a 2x2 (two-track) or scalar (single-track) closed-form
+solve gives the loads, at which the tyres are evaluated again. The remaining error comes only from
+the tyre's load sensitivity (F/Fz changing with Fz) and shrinks by a factor of about
+(h/L)(1 - d ln F / d ln Fz) ~ 0.05 per step; tests/vehicle/test_load_transfer.py measures it.
+``outputs()['load_transfer_residual_m_s2']`` reports the remaining mismatch of the accelerations.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tyre import backend as _backend
+
+from vehicle.errors import VehicleError
+
+try:
+    import casadi as _ca
+except ImportError:  # pragma: no cover
+    _ca = None
+
+
+def has_array_coefficients(t) -> bool:
+    """True when a tyre's coefficient fields hold numpy arrays (a batch of hypothetical tyres)."""
+    c = getattr(t, "coefficients", None)
+    if c is None:
+        return False
+    stack = [c]
+    while stack:
+        item = stack.pop()
+        for name in getattr(item, "__dataclass_fields__", {}):
+            value = getattr(item, name)
+            if isinstance(value, np.ndarray):
+                return True
+            if hasattr(value, "__dataclass_fields__"):
+                stack.append(value)
+    return False
+
+
+def tyre_function(t):
+    """The tyre's combined-slip function taking a backend: forces_unchecked when it has one."""
+    unchecked = getattr(t, "forces_unchecked", None)
+    if unchecked is not None:
+        return unchecked
+    return lambda kappa, alpha, fz, gamma, bk=None: t.forces(kappa, alpha, fz, gamma)
+
+
+def slip_speed(vx, v0, bk):
+    """|V_x| above v0, (V_x^2 + v0^2)/(2 v0) below: the low-speed divisor (module docstring)."""
+    speed = bk.abs(vx)
+    return bk.where(speed > v0, speed, (vx * vx + v0 * v0) / (2.0 * v0))
+
+
+def wheel_slips(vx_wheel, vy_wheel, rolling_speed, v0, bk):
+    """(kappa, alpha, V_den) of a wheel from its hub velocity in the wheel frame (eqs. 16-17)."""
+    v_den = slip_speed(vx_wheel, v0, bk)
+    kappa = bk.fmax((rolling_speed - vx_wheel) / v_den, -1.0)
+    alpha = bk.atan2(-vy_wheel, v_den)
+    return kappa, alpha, v_den
+
+
+def path_rates(vx, vy, yaw_rate, yaw_angle, bk):
+    """(dX/dt, dY/dt, dpsi/dt): the body velocity turned into the earth frame."""
+    c, s = bk.cos(yaw_angle), bk.sin(yaw_angle)
+    return vx * c - vy * s, vx * s + vy * c, yaw_rate
+
+
+class Model:
+    """Shared interface of the planar models (contract in notes/contract.md)."""
+
+    name: str
+    state_names: tuple
+    input_names: tuple
+    path_state_names = ("x_m", "y_m", "yaw_angle_rad")
+
+    def __init__(self, params):
+        self.params = params
+        self._array_tyres = (has_array_coefficients(params.tyre_front)
+                             or has_array_coefficients(params.tyre_rear))
+        self._casadi_function = None
+
+    # ------------------------------------------------------------------ layout
+    @property
+    def n_states(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self.input_names)
+
+    @property
+    def dynamic_state_names(self) -> tuple:
+        return tuple(n for n in self.state_names if n not in self.path_state_names)
+
+    def state_index(self, name: str) -> int:
+        try:
+            return self.state_names.index(name)
+        except ValueError:
+            raise VehicleError(f"unknown state {name!r}; expected one of {self.state_names}") \
+                from None
+
+    def input_index(self, name: str) -> int:
+        try:
+            return self.input_names.index(name)
+        except ValueError:
+            raise VehicleError(f"unknown input {name!r}; expected one of {self.input_names}") \
+                from None
+
+    def __repr__(self):
+        return f"<{type(self).__name__} {self.name!r} of {self.params.name!r}>"
+
+    # ------------------------------------------------------------------ dispatch
+    def _unpack(self, x, u):
+        """(state list, input list, backend, pack) for any accepted kind of x and u."""
+        n, m = self.n_states, self.n_inputs
+        if _backend.is_symbolic(x) or _backend.is_symbolic(u):
+            if x.numel() != n or u.numel() != m:
+                raise VehicleError(f"symbolic x has {x.numel()} entries and u {u.numel()}; "
+                                   f"expected {n} states and {m} inputs")
+            xs = [x[i] for i in range(n)]
+            us = [u[i] for i in range(m)]
+            return xs, us, _backend.CASADI, lambda parts: _ca.vertcat(*parts)
+        xa = np.asarray(x, dtype=float)
+        ua = np.asarray(u, dtype=float)
+        if xa.shape[:1] != (n,) or ua.shape[:1] != (m,):
+            raise VehicleError(f"x has shape {xa.shape} and u {ua.shape}; expected ({n},) or "
+                               f"({n}, M) states {self.state_names} and ({m},) or ({m}, M) "
+                               f"inputs {self.input_names}")
+        if xa.ndim == 1 and ua.ndim == 1 and not self._array_tyres:
+            return xa.tolist(), ua.tolist(), _backend.MATH, lambda parts: np.array(parts)
+        return list(xa), list(ua), _backend.NUMPY, _stack
+
+    def rhs(self, x, u):
+        """dx/dt for states x and inputs u (see the module docstring for the accepted kinds)."""
+        xs, us, bk, pack = self._unpack(x, u)
+        return pack(self._evaluate(xs, us, bk, outputs=False)["derivative"])
+
+    def rhs_and_jacobian_estimate(self, x, u):
+        """(dx/dt, entries): entries a list of (row, column, value) of a sparse estimate of the
+        jacobian (repeated positions add up), used by the batch integrator's linearly implicit
+        steps (see vehicle.simulate); values broadcast like the states."""
+        xs, us, bk, pack = self._unpack(x, u)
+        q = self._evaluate(xs, us, bk, outputs=False, stiffness=True)
+        return pack(q["derivative"]), q["jacobian_entries"]
+
+    def outputs(self, x, u) -> dict:
+        """Named signals (SI; the unit is in each name) for states x and inputs u."""
+        xs, us, bk, pack = self._unpack(x, u)
+        q = self._evaluate(xs, us, bk, outputs=True)
+        out = q["outputs"]
+        if bk is _backend.MATH:
+            return {k: float(v) for k, v in out.items()}
+        if bk is _backend.NUMPY:
+            shape = np.broadcast_shapes(*(np.shape(v) for v in out.values()))
+            return {k: np.broadcast_to(np.asarray(v, dtype=float), shape).copy()
+                    for k, v in out.items()}
+        return out
+
+    def casadi_rhs(self):
+        """casadi.Function("rhs", [x, u], [dx]) on SX symbols."""
+        if self._casadi_function is None:
+            if self._array_tyres:
+                raise VehicleError("casadi_rhs() needs scalar tyre coefficients; this model's "
+                                   "tyres hold arrays (a batch)")
+            x = _ca.SX.sym("x", self.n_states)
+            u = _ca.SX.sym("u", self.n_inputs)
+            self._casadi_function = _ca.Function("rhs", [x, u], [self.rhs(x, u)], ["x", "u"],
+                                                 ["dx"])
+        return self._casadi_function
+
+    def casadi_outputs(self, names=None):
+        """casadi.Function("outputs", [x, u], [y]) stacking the named outputs (all if None)."""
+        x = _ca.SX.sym("x", self.n_states)
+        u = _ca.SX.sym("u", self.n_inputs)
+        out = self.outputs(x, u)
+        names = tuple(out) if names is None else tuple(names)
+        for name in names:
+            if name not in out:
+                raise VehicleError(f"unknown output {name!r}; expected one of {sorted(out)}")
+        y = _ca.vertcat(*[out[k] * _ca.DM.ones(1) if not _backend.is_symbolic(out[k])
+                          else out[k] for k in names])
+        return _ca.Function("outputs", [x, u], [y], ["x", "u"], ["y"]), names
+
+    # ------------------------------------------------------------------ operating points
+    def steady_cornering(self, speed_m_s, steer_angle_rad, rear_steer_angle_rad=0.0):
+        """(x0, u0): steady cornering at forward speed speed_m_s [m/s] and steer [rad]: every
+        dynamic state's derivative zero, solved (scipy root) for all dynamic states but vx and
+        the longitudinal force command that holds the speed."""
+        from scipy import optimize
+        x_s, u_s = self.straight_running(speed_m_s)
+        dynamic = [self.state_index(n) for n in self.dynamic_state_names]
+        unknown = [i for i in dynamic if self.state_names[i] != "vx_m_s"]
+        L = self.params.wheelbase_m
+        guess = x_s.copy()
+        yaw_rate = speed_m_s * steer_angle_rad / L
+        guess[self.state_index("yaw_rate_rad_s")] = yaw_rate
+        for i, name in enumerate(self.state_names):   # wheels roll on their own paths
+            if name.startswith("wheel_speed_"):
+                corner = name[len("wheel_speed_"):-len("_rad_s")]
+                y = self.corner_y_m[("fl", "fr", "rl", "rr").index(corner)]
+                guess[i] = x_s[i] * (1.0 - yaw_rate * y / speed_m_s)
+        force0 = float(self.longitudinal_command(u_s))
+        scale = np.ones(len(dynamic))
+
+        def residual(z):
+            x = guess.copy()
+            x[unknown] = z[:-1]
+            u = self.control(steer_angle_rad, z[-1], rear_steer_angle_rad)
+            return self.rhs(x, u)[dynamic] * scale
+
+        z0 = np.append(guess[unknown], force0)
+        solution = optimize.root(residual, z0, method="hybr", options={"xtol": 1e-13})
+        if not np.max(np.abs(residual(solution.x))) <= 1e-8:
+            raise VehicleError(f"no steady cornering found at {speed_m_s!r} m/s and steer "
+                               f"{steer_angle_rad!r} rad ({solution.message}); the tyres may "
+                               f"be saturated")
+        x0 = guess.copy()
+        x0[unknown] = solution.x[:-1]
+        return x0, np.asarray(self.control(steer_angle_rad, solution.x[-1],
+                                           rear_steer_angle_rad), dtype=float)
+
+    # ------------------------------------------------------------------ helpers
+    def state_vector(self, **values) -> np.ndarray:
+        """A state vector from named values (missing ones are 0)."""
+        x = np.zeros(self.n_states)
+        for name, value in values.items():
+            x[self.state_index(name)] = value
+        return x
+
+
+def _stack(parts):
+    arrays = np.broadcast_arrays(*[np.asarray(p, dtype=float) for p in parts])
+    return np.stack(arrays)
+
+
+GUESS_SCALE_M_S2 = 9.81
+
+
+def bounded_guess(acceleration, bk):
+    """A guessed acceleration bounded smoothly to +-1 g: g tanh(a/g) (the first loads only)."""
+    return GUESS_SCALE_M_S2 * bk.tanh(acceleration / GUESS_SCALE_M_S2)
+
+
+def load_transfer_solve(k_x, k_y, c_x, c_y, static, coeff_x, coeff_y, mass, force_x, force_y):
+    """Solve m a = sum_i (c_i + k_i Fz_i) + F_ext, Fz_i = S_i + A_xi a_x + A_yi a_y, for (a_x, a_y).
+
+    Each body-frame tyre force is modelled as affine in its load, F_i = c_i + k_i Fz_i (k in 1, c
+    in N); static S_i [N]; coeff_x A_xi, coeff_y A_yi [N per m/s^2]; force_x/y external forces
+    [N]. Cramer's rule on the 2x2 system; its determinant is about m^2 (|k| ~ mu and |A| ~ m h/L),
+    so it never vanishes.
+    """
+    sxx = sum(k * a for k, a in zip(k_x, coeff_x))
+    sxy = sum(k * a for k, a in zip(k_x, coeff_y))
+    syx = sum(k * a for k, a in zip(k_y, coeff_x))
+    syy = sum(k * a for k, a in zip(k_y, coeff_y))
+    rx = sum(k * s + c for k, s, c in zip(k_x, static, c_x)) + force_x
+    ry = sum(k * s + c for k, s, c in zip(k_y, static, c_y)) + force_y
+    m11, m12, m21, m22 = mass - sxx, -sxy, -syx, mass - syy
+    det = m11 * m22 - m12 * m21
+    return (rx * m22 - m12 * ry) / det, (m11 * ry - m21 * rx) / det
+
+
+SECANT_LOAD_WIDTH_N = 10.0   # below this load change the secant slope blends into F/Fz
+
+
+def solve_wheel_loads(evaluate, static, coeff_x, coeff_y, mass, force_x, force_y, iterations,
+                      bk, guess_x=0.0, guess_y=0.0):
+    """The quasi-static loads consistent with the accelerations they cause (module docstring).
+
+    evaluate(loads) -> (tyre forces, body x forces, body y forces) per wheel. Step 1 starts from
+    the loads at the guessed accelerations (guess_x, guess_y) [m/s^2] with each force
+    proportional to its load (F_i = (F_i/Fz_i) Fz_i); every
+    further step is a secant (quasi-Newton) step with the slope dF_i/dFz_i taken between the
+    last two evaluations, blended smoothly into F_i/Fz_i where the load hardly changed
+    (width SECANT_LOAD_WIDTH_N). Returns (loads, forces, body_x, body_y) of the last evaluation.
+    """
+    n = len(static)
+    loads = [static[i] + coeff_x[i] * guess_x + coeff_y[i] * guess_y + 0.0 * force_x
+             for i in range(n)]
+    forces, body_x, body_y = evaluate(loads)
+    previous = None
+    eps2 = SECANT_LOAD_WIDTH_N ** 2
+    for _ in range(iterations):
+        k_x, k_y, c_x, c_y = [], [], [], []
+        for i in range(n):
+            floor = bk.fmax(loads[i], 1.0)        # a lifted wheel (load <= 0) has no force
+            g_x, g_y = body_x[i] / floor, body_y[i] / floor
+            if previous is None:
+                kx, ky = g_x, g_y
+            else:
+                dz = loads[i] - previous[0][i]
+                weight = 1.0 / (dz * dz + eps2)
+                kx = ((body_x[i] - previous[1][i]) * dz + g_x * eps2) * weight
+                ky = ((body_y[i] - previous[2][i]) * dz + g_y * eps2) * weight
+            k_x.append(kx)
+            k_y.append(ky)
+            c_x.append(body_x[i] - kx * loads[i])
+            c_y.append(body_y[i] - ky * loads[i])
+        ax, ay = load_transfer_solve(k_x, k_y, c_x, c_y, static, coeff_x, coeff_y, mass,
+                                     force_x, force_y)
+        previous = (loads, body_x, body_y)
+        loads = [static[i] + coeff_x[i] * ax + coeff_y[i] * ay for i in range(n)]
+        forces, body_x, body_y = evaluate(loads)
+    return loads, forces, body_x, body_y
+
+
+def stiffness_estimate(t, fz, bk):
+    """(C_kappa, C_alpha): the tyre's longitudinal and cornering stiffness at load fz, for the
+    batch integrator's diagonal jacobian estimate only (MF87: BCD of eqs. 7-8)."""
+    c = getattr(t, "coefficients", None)
+    if c is None or not hasattr(c, "brake_force"):
+        return 20.0 * fz, 15.0 * fz
+    from tyre import mf87
+    fz_eval = bk.fmax(fz, mf87.FZ_FLOOR_N)
+    bx, cx, dx, *_ = mf87.load_laws(c.brake_force, fz_eval, 0.0, bk)
+    by, cy, dy, *_ = mf87.load_laws(c.side_force, fz_eval, 0.0, bk)
+    return bk.abs(bx * cx * dx), bk.abs(by * cy * dy)
+
+
+def derivative_at_zero(function, h=1e-5):
+    """Central difference (function(h) - function(-h)) / 2h: error O(h^2) for smooth functions."""
+    return (function(h) - function(-h)) / (2.0 * h)
+
+
+MATH_PI = math.pi

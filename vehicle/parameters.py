@@ -1,0 +1,324 @@
+"""Vehicle parameters: a typed, frozen dataclass read from TOML and validated at load.
+
+A vehicle file (see vehicle/data/midsize_sedan.toml) holds one value per field below, every key
+carrying its SI unit in its name, plus the tyres per axle (``tyre_front``, ``tyre_rear``: a shipped
+tyre name or a coefficient file path, relative paths taken from the vehicle file's folder) and an
+optional ``[sources]`` table that gives a source or justification for each key. Unknown keys, values
+out of range and static wheel loads outside a tyre's ``load_range_n`` raise
+:class:`vehicle.VehicleError` naming the file, the key, the value, its unit and the valid range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import tyre
+
+from vehicle.errors import VehicleError
+
+DATA = Path(__file__).parent / "data"
+DRIVE_LAYOUTS = ("front", "rear", "all")
+
+
+@dataclass(frozen=True)
+class VehicleParameters:
+    """A planar vehicle model's data, SI units in every name.
+
+    Geometry and mass: ``mass_kg`` total mass; ``yaw_inertia_kg_m2`` about the vertical axis through
+    the CG; ``wheelbase_m``; ``cg_to_front_axle_m`` (a; b = wheelbase - a); ``cg_height_m`` above
+    the ground; ``track_front_m``, ``track_rear_m``.
+    Roll (quasi-static lateral load transfer): ``roll_centre_height_front_m`` / ``_rear_m`` above
+    the ground; ``roll_stiffness_front_fraction`` (1): the front axle's share of the total roll
+    stiffness.
+    Wheels: ``static_camber_front_rad`` / ``_rear_rad``, SAE sign per side: negative = top of the
+    wheel leaning towards the vehicle's centre line, mirrored left/right (the tyre's gamma is
+    +camber on the left wheel and -camber on the right, gamma > 0 = top leaning to +y);
+    ``wheel_radius_m`` (effective rolling radius); ``wheel_inertia_kg_m2`` spin inertia of one
+    wheel with its share of brake and drive line.
+    Resistances: ``drag_area_m2`` (c_d A), ``air_density_kg_m3``, ``rolling_resistance_coefficient``
+    (1, force per unit wheel load).
+    Driveline and brakes: ``drive_layout`` "front" | "rear" | "all"; ``drive_front_fraction`` (1)
+    front share of the drive force (used for "all"); ``brake_front_fraction`` (1) front share of
+    the brake force (brake balance).
+    Steering: ``ackermann_factor`` (1): 0 parallel steer, 1 full Ackermann geometry about the rear
+    axle; ``max_steer_rad`` road-wheel steer limit (checked by :meth:`check_steer`).
+    ``gravity_m_s2``. ``tyre_front``, ``tyre_rear``: :class:`tyre.Tyre` objects.
+    """
+
+    name: str
+    mass_kg: float
+    yaw_inertia_kg_m2: float
+    wheelbase_m: float
+    cg_to_front_axle_m: float
+    cg_height_m: float
+    track_front_m: float
+    track_rear_m: float
+    roll_centre_height_front_m: float
+    roll_centre_height_rear_m: float
+    roll_stiffness_front_fraction: float
+    static_camber_front_rad: float
+    static_camber_rear_rad: float
+    wheel_radius_m: float
+    wheel_inertia_kg_m2: float
+    drag_area_m2: float
+    air_density_kg_m3: float
+    rolling_resistance_coefficient: float
+    drive_layout: str
+    drive_front_fraction: float
+    brake_front_fraction: float
+    ackermann_factor: float
+    max_steer_rad: float
+    tyre_front: tyre.Tyre = field(compare=False)
+    tyre_rear: tyre.Tyre = field(compare=False)
+    gravity_m_s2: float = 9.81
+    description: str = ""
+    source: str = ""
+    sources: tuple = ()   # ((key, source text), ...) from the file's [sources] table
+
+    # ------------------------------------------------------------------ derived quantities
+    @property
+    def cg_to_rear_axle_m(self) -> float:
+        """b = wheelbase - a, m."""
+        return self.wheelbase_m - self.cg_to_front_axle_m
+
+    @property
+    def static_axle_loads_n(self) -> tuple[float, float]:
+        """(front, rear) static axle loads, N: m g b / L and m g a / L."""
+        w = self.mass_kg * self.gravity_m_s2
+        return (w * self.cg_to_rear_axle_m / self.wheelbase_m,
+                w * self.cg_to_front_axle_m / self.wheelbase_m)
+
+    @property
+    def static_wheel_loads_n(self) -> tuple[float, float]:
+        """(front, rear) static load of one wheel, N."""
+        front, rear = self.static_axle_loads_n
+        return 0.5 * front, 0.5 * rear
+
+    @property
+    def drive_front_share(self) -> float:
+        """Front share of the drive force implied by ``drive_layout``."""
+        return {"front": 1.0, "rear": 0.0, "all": self.drive_front_fraction}[self.drive_layout]
+
+    def source_of(self, key: str) -> str:
+        return dict(self.sources).get(key, "")
+
+    # ------------------------------------------------------------------ copies
+    def replace(self, **changes) -> "VehicleParameters":
+        """A validated copy with some fields replaced (tyres may be names, paths or Tyre objects)."""
+        for key in ("tyre_front", "tyre_rear"):
+            if key in changes:
+                changes[key] = _as_tyre(changes[key], "replace()", key, Path.cwd())
+        names = {f.name for f in dataclasses.fields(self)}
+        for key in changes:
+            if key not in names:
+                raise VehicleError(f"replace(): unknown parameter {key!r}; expected one of "
+                                   f"{sorted(names)}")
+        new = dataclasses.replace(self, **changes)
+        validate(new, "replace()")
+        return new
+
+    def with_tyres(self, front=None, rear=None) -> "VehicleParameters":
+        """A copy with other tyres: each a shipped name, a coefficient file path or a tyre.Tyre."""
+        changes = {}
+        if front is not None:
+            changes["tyre_front"] = front
+        if rear is not None:
+            changes["tyre_rear"] = rear
+        return self.replace(**changes)
+
+    def check_steer(self, steer_angle_rad) -> None:
+        """Raise VehicleError if a numeric road-wheel steer angle exceeds ``max_steer_rad``."""
+        import numpy as np
+        value = float(np.max(np.abs(np.asarray(steer_angle_rad, dtype=float))))
+        if not value <= self.max_steer_rad:
+            raise VehicleError(f"steer angle {value!r} rad exceeds max_steer_rad; expected "
+                               f"|steer| <= {self.max_steer_rad:g} rad")
+
+
+# ---------------------------------------------------------------------- validation
+
+_NUMBER_FIELDS = [f.name for f in dataclasses.fields(VehicleParameters)
+                  if f.type in ("float", float)]
+
+
+def _unit(key: str) -> str:
+    for suffix, unit in (("_kg_m2", "kg m^2"), ("_kg_m3", "kg/m^3"), ("_m_s2", "m/s^2"),
+                         ("_m2", "m^2"), ("_kg", "kg"), ("_rad", "rad"), ("_m", "m")):
+        if key.endswith(suffix):
+            return unit
+    return "(1)"
+
+
+def _ranges(p: VehicleParameters) -> dict:
+    """key -> (low, high, low_open, high_open) for every numeric field (some depend on others)."""
+    inf = math.inf
+    cam_f = min(p.tyre_front.camber_max_rad, 0.5)
+    cam_r = min(p.tyre_rear.camber_max_rad, 0.5)
+    return {
+        "mass_kg": (0.0, 1e5, True, False),
+        "yaw_inertia_kg_m2": (0.0, 1e6, True, False),
+        "wheelbase_m": (0.0, 20.0, True, False),
+        "cg_to_front_axle_m": (0.0, p.wheelbase_m, True, True),
+        "cg_height_m": (0.0, 5.0, True, False),
+        "track_front_m": (0.0, 5.0, True, False),
+        "track_rear_m": (0.0, 5.0, True, False),
+        "roll_centre_height_front_m": (-0.5, p.cg_height_m, False, False),
+        "roll_centre_height_rear_m": (-0.5, p.cg_height_m, False, False),
+        "roll_stiffness_front_fraction": (0.0, 1.0, False, False),
+        "static_camber_front_rad": (-cam_f, cam_f, False, False),
+        "static_camber_rear_rad": (-cam_r, cam_r, False, False),
+        "wheel_radius_m": (0.0, 2.0, True, False),
+        "wheel_inertia_kg_m2": (0.0, 100.0, True, False),
+        "drag_area_m2": (0.0, 20.0, False, False),
+        "air_density_kg_m3": (0.0, 2.0, True, False),
+        "rolling_resistance_coefficient": (0.0, 0.1, False, False),
+        "drive_front_fraction": (0.0, 1.0, False, False),
+        "brake_front_fraction": (0.0, 1.0, False, False),
+        "ackermann_factor": (-1.0, 2.0, False, False),
+        "max_steer_rad": (0.0, 1.4, True, False),
+        "gravity_m_s2": (0.0, inf, True, True),
+    }
+
+
+def _range_text(low, high, low_open, high_open, unit):
+    return f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'} {unit}"
+
+
+def validate(p: VehicleParameters, where: str) -> None:
+    """Raise VehicleError for the first non-physical value (names where, key, value, unit, range)."""
+    for key in ("tyre_front", "tyre_rear"):
+        if not isinstance(getattr(p, key), tyre.Tyre):
+            raise VehicleError(f"{where}: {key} = {getattr(p, key)!r} is not a tyre.Tyre")
+    for key, (low, high, low_open, high_open) in _ranges(p).items():
+        value = getattr(p, key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise VehicleError(f"{where}: {key} = {value!r} is not a number; expected a value in "
+                               f"{_range_text(low, high, low_open, high_open, _unit(key))}")
+        ok = (math.isfinite(value) or (high == math.inf and value < math.inf)) and (
+            (value > low if low_open else value >= low)
+            and (value < high if high_open else value <= high))
+        if not ok:
+            extra = " (the CG must lie between the axles)" if key == "cg_to_front_axle_m" else ""
+            raise VehicleError(f"{where}: {key} = {value!r} {_unit(key)} is out of range{extra}; "
+                               f"expected {_range_text(low, high, low_open, high_open, _unit(key))}")
+    if p.drive_layout not in DRIVE_LAYOUTS:
+        raise VehicleError(f"{where}: drive_layout = {p.drive_layout!r}; expected one of "
+                           f"{list(DRIVE_LAYOUTS)}")
+    for axle, load, t in zip(("front", "rear"), p.static_wheel_loads_n,
+                             (p.tyre_front, p.tyre_rear)):
+        low, high = t.load_range_n
+        if not (low <= load <= high and load > 0.0):
+            raise VehicleError(
+                f"{where}: static {axle} wheel load {load:.6g} N (from mass_kg = {p.mass_kg!r}, "
+                f"cg_to_front_axle_m = {p.cg_to_front_axle_m!r}, wheelbase_m = {p.wheelbase_m!r}) "
+                f"is outside the load range of tyre_{axle} {t.name!r}; expected "
+                f"[{low:g}, {high:g}] N")
+
+
+# ---------------------------------------------------------------------- files
+
+_TEXT_FIELDS = ("name", "description", "source", "drive_layout")
+_TYRE_FIELDS = ("tyre_front", "tyre_rear")
+
+
+def _as_tyre(value, where: str, key: str, folder: Path) -> tyre.Tyre:
+    if isinstance(value, tyre.Tyre):
+        return value
+    if isinstance(value, (str, Path)):
+        text = str(value)
+        candidate = Path(text)
+        if candidate.suffix and not candidate.is_absolute() and (folder / candidate).exists():
+            text = str(folder / candidate)
+        try:
+            return tyre.load(text)
+        except tyre.TyreError as error:
+            raise VehicleError(f"{where}: {key} = {value!r}: {error}") from None
+    raise VehicleError(f"{where}: {key} = {value!r}; expected a shipped tyre name "
+                       f"({', '.join(tyre.shipped())}), a coefficient file path or a tyre.Tyre")
+
+
+def from_dict(data: dict, where: str = "<dict>", folder: Path | None = None) -> VehicleParameters:
+    """Build validated parameters from the parsed contents of a vehicle file."""
+    folder = folder or Path.cwd()
+    fields = {f.name: f for f in dataclasses.fields(VehicleParameters)}
+    allowed = (set(fields) - {"sources"}) | {"template"}
+    for key in data:
+        if key == "sources":
+            continue
+        if key not in allowed:
+            raise VehicleError(f"{where}: unknown key {key!r}; expected one of "
+                               f"{sorted(allowed)} (and a [sources] table)")
+    template = data.get("template", "planar_vehicle")
+    if template != "planar_vehicle":
+        raise VehicleError(f"{where}: template = {template!r}; expected \"planar_vehicle\"")
+    values = {}
+    for name, f in fields.items():
+        if name == "sources":
+            continue
+        if name not in data:
+            if f.default is not dataclasses.MISSING:
+                continue
+            if name == "name":
+                values["name"] = Path(where).stem
+                continue
+            raise VehicleError(f"{where}: missing key {name!r}"
+                               + (f" ({_unit(name)})" if name in _NUMBER_FIELDS else ""))
+        value = data[name]
+        if name in _TYRE_FIELDS:
+            values[name] = _as_tyre(value, where, name, folder)
+        elif name in _TEXT_FIELDS:
+            if not isinstance(value, str):
+                raise VehicleError(f"{where}: {name} = {value!r}; expected a string")
+            values[name] = value
+        else:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise VehicleError(f"{where}: {name} = {value!r}; expected a number in "
+                                   f"{_unit(name)}")
+            values[name] = float(value)
+    sources = data.get("sources", {})
+    if not isinstance(sources, dict):
+        raise VehicleError(f"{where}: sources must be a table of key = \"source text\"")
+    for key, text in sources.items():
+        if key not in fields or key == "sources":
+            raise VehicleError(f"{where}: [sources] names unknown key {key!r}")
+        if not isinstance(text, str):
+            raise VehicleError(f"{where}: [sources] {key} = {text!r}; expected a string")
+    values["sources"] = tuple(sorted(sources.items()))
+    p = VehicleParameters(**values)
+    validate(p, where)
+    return p
+
+
+def read(path) -> VehicleParameters:
+    path = Path(path)
+    try:
+        with open(path, "rb") as handle:
+            data = tomllib.load(handle)
+    except FileNotFoundError:
+        raise VehicleError(f"{path}: no such vehicle file") from None
+    except tomllib.TOMLDecodeError as error:
+        raise VehicleError(f"{path}: not valid TOML: {error}") from None
+    return from_dict(data, str(path), path.parent)
+
+
+def shipped() -> list[str]:
+    """Names of the vehicles that ship with the package."""
+    return sorted(p.stem for p in DATA.glob("*.toml"))
+
+
+def load(name_or_path) -> VehicleParameters:
+    """A shipped vehicle by name ("midsize_sedan") or a vehicle file (.toml) by path."""
+    if isinstance(name_or_path, VehicleParameters):
+        return name_or_path
+    text = str(name_or_path)
+    path = Path(text)
+    if path.suffix == "" and (DATA / f"{text}.toml").exists():
+        path = DATA / f"{text}.toml"
+    if path.suffix.lower() == ".toml":
+        return read(path)
+    raise VehicleError(f"{text!r} is neither a shipped vehicle ({', '.join(shipped())}) nor a "
+                       f".toml vehicle file")

@@ -1,0 +1,388 @@
+"""Integration: scipy solve_ivp, a fixed-step batch integrator, and CasADi's integrators.
+
+* :func:`simulate` — one vehicle with ``scipy.integrate.solve_ivp`` (LSODA by default: the wheel
+  spin makes the two-track stiff, and LSODA switches to BDF where it is). The rhs runs on the
+  ``math`` backend (four scalar tyre calls per evaluation: the cheapest path, DESIGN.md).
+* :func:`simulate_batch` — M vehicles at once, state array (n, M), one rhs call per stage for
+  all cases, fixed step. Default method ``"ros2"``: the two-stage linearly implicit Rosenbrock-W
+  method ROS2 of Verwer, Spee, Blom & Hundsdorfer (SIAM J. Sci. Comput. 20, 1999), gamma =
+  1 + 1/sqrt(2), second order *for any* approximation of the jacobian (a W-method). The jacobian
+  is replaced by the sparse estimate the model gives (``rhs_and_jacobian_estimate``): the
+  slip-ratio channel sum_i (d rhs/d kappa_i)(d kappa_i/d x) with the tyre's slope dFx/dkappa,
+  the brake friction's secant slope, cornering-stiffness terms for vy and r. One small batched
+  n x n inverse per step serves both stages, and the stiff wheel-spin modes (eigenvalues of
+  several hundred to 10^4 1/s near standstill) are damped instead of limiting the step. With
+  only the diagonal of that estimate the method dropped to first order in the stiff regime (the
+  wheel speeds lag their quasi-steady values); the coupling through the slip ratio restores the
+  accuracy (measured in tests/vehicle/test_integrators.py). ``"rk4"`` (classical Runge-Kutta) is offered for comparison. The
+  inputs are held over each step (zero-order hold at the step's start).
+* :func:`simulate_casadi` — the same rhs as a CasADi SX expression in a CasADi integrator
+  (CVODES by default, BDF with CasADi's exact jacobian); with an input grid the whole grid runs
+  in one call (one integrator with the output grid, inputs piecewise constant over its
+  intervals): the fastest single-vehicle path. With a feedback controller, one integrator call
+  per interval (never one call per rhs evaluation from Python).
+
+A failed integration returns a result with ``status == "failed"`` and a message, never a
+traceback from inside scipy or CasADi.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from vehicle.errors import VehicleError
+
+GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
+
+
+@dataclass
+class SimulationResult:
+    """Time histories of one simulation: t [s], states / inputs / outputs as name -> (N,) arrays."""
+
+    model: str
+    t: np.ndarray
+    states: dict
+    inputs: dict
+    outputs: dict
+    status: str
+    message: str
+    rhs_evaluations: int = 0
+    wall_time_s: float = 0.0
+
+    @property
+    def success(self) -> bool:
+        return self.status == "success"
+
+    def state_array(self) -> np.ndarray:
+        """States as an (n, N) array in the model's order."""
+        return np.array(list(self.states.values()))
+
+    def final_state(self) -> np.ndarray:
+        return self.state_array()[:, -1]
+
+    def to_columns(self) -> dict:
+        """One flat dict of 1-D arrays (time first) for CSV."""
+        columns = {"time_s": self.t}
+        for group in (self.states, self.inputs, self.outputs):
+            for name, values in group.items():
+                if name not in columns:
+                    columns[name] = np.asarray(values)
+        return columns
+
+
+@dataclass
+class BatchResult:
+    """Time histories of M vehicles: t (N,), states / inputs name -> (N, M) arrays; outputs are
+    computed on first access (vectorised over all cases)."""
+
+    model_object: object = field(repr=False)
+    t: np.ndarray
+    states: dict
+    inputs: dict
+    status: str
+    message: str
+    failed: np.ndarray            # (M,) bool: the cases whose state became non-finite
+    final_state: np.ndarray       # (n, M)
+    rhs_evaluations: int = 0
+    wall_time_s: float = 0.0
+    _outputs: dict | None = field(default=None, repr=False)
+
+    @property
+    def model(self) -> str:
+        return self.model_object.name
+
+    @property
+    def outputs(self) -> dict:
+        if self._outputs is None:
+            m = self.model_object
+            x = np.array([self.states[n] for n in m.state_names])   # (n, N, M)
+            u = np.array([self.inputs[n] for n in m.input_names])
+            with np.errstate(all="ignore"):
+                self._outputs = m.outputs(x, u)
+        return self._outputs
+
+    @property
+    def success(self) -> bool:
+        return self.status == "success"
+
+
+class _Abort(Exception):
+    pass
+
+
+def _controller_function(model, controller):
+    if callable(controller):
+        return controller
+    u = np.asarray(controller, dtype=float)
+    if u.shape[:1] != (model.n_inputs,):
+        raise VehicleError(f"constant input has shape {u.shape}; expected ({model.n_inputs},) "
+                           f"inputs {model.input_names}")
+    return lambda t, x: u
+
+
+def _histories(model, t, x, u):
+    states = {name: x[i] for i, name in enumerate(model.state_names)}
+    inputs = {name: u[i] for i, name in enumerate(model.input_names)}
+    with np.errstate(all="ignore"):
+        outputs = model.outputs(x, u) if x.shape[-1] else {}
+    return states, inputs, outputs
+
+
+def _failed(model, message, t=None, x=None, u=None, evaluations=0, wall=0.0):
+    n, m = model.n_states, model.n_inputs
+    t = np.zeros(0) if t is None else t
+    x = np.zeros((n, 0)) if x is None else x
+    u = np.zeros((m, 0)) if u is None else u
+    states = {name: x[i] for i, name in enumerate(model.state_names)}
+    inputs = {name: u[i] for i, name in enumerate(model.input_names)}
+    return SimulationResult(model.name, t, states, inputs, {}, "failed", message, evaluations,
+                            wall)
+
+
+def simulate(model, x0, t_end, controller, method="LSODA", rtol=1e-8, atol=1e-8,
+             max_step=np.inf, t_eval=None, output_dt=0.01) -> SimulationResult:
+    """Integrate one vehicle from x0 over [0, t_end] with scipy.integrate.solve_ivp.
+
+    controller(t, x) -> u (numpy, shape (m,)) or a constant input array. t_eval defaults to a
+    grid of output_dt. Failures (solver failure, non-finite state, an exception in the
+    controller or the rhs) return status "failed" with a message.
+    """
+    start = time.perf_counter()
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (model.n_states,):
+        raise VehicleError(f"x0 has shape {x0.shape}; expected ({model.n_states},) states "
+                           f"{model.state_names}")
+    if not t_end > 0:
+        raise VehicleError(f"t_end = {t_end!r} s; expected > 0 s")
+    control = _controller_function(model, controller)
+    if t_eval is None:
+        count = max(int(round(t_end / output_dt)), 1)
+        t_eval = np.linspace(0.0, t_end, count + 1)
+    t_eval = np.asarray(t_eval, dtype=float)
+    calls = [0]
+
+    def fun(t, x):
+        calls[0] += 1
+        u = control(t, x)
+        dx = model.rhs(x, u)
+        if not np.all(np.isfinite(dx)):
+            raise _Abort(f"non-finite state derivative at t = {t:.6g} s")
+        return dx
+
+    try:
+        with np.errstate(all="ignore"):
+            solution = solve_ivp(fun, (0.0, float(t_end)), x0, method=method, rtol=rtol,
+                                 atol=atol, max_step=max_step, t_eval=t_eval)
+    except _Abort as error:
+        return _failed(model, str(error), evaluations=calls[0],
+                       wall=time.perf_counter() - start)
+    except Exception as error:   # noqa: BLE001 - reported, not raised (contract)
+        return _failed(model, f"{type(error).__name__}: {error}", evaluations=calls[0],
+                       wall=time.perf_counter() - start)
+    t, x = solution.t, solution.y
+    try:
+        u = np.array([np.asarray(control(tk, x[:, k]), dtype=float) for k, tk in enumerate(t)]
+                     ).T.reshape(model.n_inputs, len(t))
+    except Exception as error:  # noqa: BLE001
+        return _failed(model, f"controller failed: {error}", t, x, None, calls[0])
+    status = "success" if solution.status == 0 and np.all(np.isfinite(x)) else "failed"
+    message = solution.message if status == "success" or solution.status != 0 else \
+        "non-finite state"
+    states, inputs, outputs = _histories(model, t, x, u)
+    return SimulationResult(model.name, t, states, inputs, outputs, status, str(message),
+                            calls[0], time.perf_counter() - start)
+
+
+# --------------------------------------------------------------------------- batch
+
+
+def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1
+                   ) -> BatchResult:
+    """Advance M vehicles (x0: (n, M)) with a fixed step dt [s] to t_end [s].
+
+    controller(t, X) -> U with X (n, M) and U (m, M) or (m,), or a constant input array. One rhs
+    call per stage for all cases: "ros2" (default, 2 calls a step, see the module docstring) or
+    "rk4" (4 calls). Every save_every-th step is stored (and always the last).
+    """
+    start = time.perf_counter()
+    x = np.array(x0, dtype=float)
+    if x.ndim == 1:
+        x = x[:, None]
+    if x.ndim != 2 or x.shape[0] != model.n_states:
+        raise VehicleError(f"x0 has shape {np.shape(x0)}; expected ({model.n_states}, M)")
+    if not dt > 0 or not t_end > 0:
+        raise VehicleError(f"dt = {dt!r} s, t_end = {t_end!r} s; expected both > 0 s")
+    steps = int(round(t_end / dt))
+    if steps < 1 or abs(steps * dt - t_end) > 1e-9 * max(1.0, t_end):
+        raise VehicleError(f"t_end = {t_end!r} s is not a whole number of steps dt = {dt!r} s")
+    if method not in ("ros2", "rk4"):
+        raise VehicleError(f"method = {method!r}; expected 'ros2' or 'rk4'")
+    save_every = max(int(save_every), 1)
+    control = _controller_function(model, controller)
+    M = x.shape[1]
+    saved_t, saved_x, saved_u = [], [], []
+    evaluations = 0
+
+    def command(t, x):
+        u = np.asarray(control(t, x), dtype=float)
+        if u.ndim == 1:
+            u = np.repeat(u[:, None], M, axis=1)
+        return u
+
+    scalar = M == 1 and not getattr(model, "_array_tyres", False)
+
+    def rhs(x, u):
+        if scalar:
+            return model.rhs(x[:, 0], u[:, 0])[:, None]
+        return model.rhs(x, u)
+
+    n = model.n_states
+    identity = np.eye(n)
+
+    def solver(x, u, h):
+        """(f(x), z -> W^-1 z) with W = I - h J for the model's sparse jacobian estimate J:
+        one batched dense n x n solve per case (a small LU factorisation, reused by both
+        stages)."""
+        if scalar:
+            f, entries = model.rhs_and_jacobian_estimate(x[:, 0], u[:, 0])
+            f = f[:, None]
+        else:
+            f, entries = model.rhs_and_jacobian_estimate(x, u)
+        W = np.broadcast_to(identity[None, :, :], (M, n, n)).copy()
+        for row, col, value in entries:
+            W[:, row, col] -= h * np.broadcast_to(np.asarray(value, dtype=float), (M,))
+        inverse = np.linalg.inv(W)        # (M, n, n); cheap for n = 10
+
+        def solve(z):
+            return np.einsum("mij,jm->im", inverse, z)
+        return f, solve
+
+    with np.errstate(all="ignore"):
+        for k in range(steps):
+            t = k * dt
+            u = command(t, x)
+            if k % save_every == 0:
+                saved_t.append(t)
+                saved_x.append(x.copy())
+                saved_u.append(u)
+            if method == "ros2":
+                f0, solve = solver(x, u, GAMMA_ROS2 * dt)
+                k1 = solve(f0)
+                f1 = rhs(x + dt * k1, u)
+                k2 = solve(f1 - 2.0 * k1)
+                x = x + (1.5 * dt) * k1 + (0.5 * dt) * k2
+                evaluations += 2
+            else:
+                k1 = rhs(x, u)
+                k2 = rhs(x + 0.5 * dt * k1, u)
+                k3 = rhs(x + 0.5 * dt * k2, u)
+                k4 = rhs(x + dt * k3, u)
+                x = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+                evaluations += 4
+        t = steps * dt
+        u = command(t, x)
+    saved_t.append(t)
+    saved_x.append(x.copy())
+    saved_u.append(u)
+    failed = ~np.all(np.isfinite(x), axis=0)
+    X = np.array(saved_x)          # (N, n, M)
+    U = np.array(saved_u)
+    states = {name: X[:, i, :] for i, name in enumerate(model.state_names)}
+    inputs = {name: U[:, i, :] for i, name in enumerate(model.input_names)}
+    status = "failed" if failed.any() else "success"
+    message = (f"{int(failed.sum())} of {M} cases became non-finite" if failed.any()
+               else f"{steps} steps of {dt:g} s ({method})")
+    return BatchResult(model, np.array(saved_t), states, inputs, status, message, failed, x,
+                       evaluations, time.perf_counter() - start)
+
+
+# --------------------------------------------------------------------------- CasADi
+
+
+def _casadi_integrator(model, solver, t_grid, rtol, atol, options):
+    """One CasADi integrator over the whole output grid, the inputs piecewise constant over its
+    intervals (CasADi >= 3.6: dae "u", one column per interval)."""
+    import casadi as ca
+    x = ca.SX.sym("x", model.n_states)
+    u = ca.SX.sym("u", model.n_inputs)
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 100000}
+    opts.update(options or {})
+    return ca.integrator("grid", solver, {"x": x, "u": u, "ode": model.rhs(x, u)},
+                         float(t_grid[0]), [float(t) for t in t_grid[1:]], opts)
+
+
+def _casadi_step(model, solver, rtol, atol, options):
+    """An integrator over [0, 1] in scaled time with p = (u, interval length)."""
+    import casadi as ca
+    x = ca.SX.sym("x", model.n_states)
+    u = ca.SX.sym("u", model.n_inputs)
+    duration = ca.SX.sym("duration")
+    ode = duration * model.rhs(x, u)
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 100000}
+    opts.update(options or {})
+    return ca.integrator("step", solver, {"x": x, "p": ca.vertcat(u, duration), "ode": ode},
+                         0.0, 1.0, opts)
+
+
+def simulate_casadi(model, x0, t_grid, controller=None, u_grid=None, solver="cvodes",
+                    rtol=1e-10, atol=1e-10, options=None) -> SimulationResult:
+    """Integrate with a CasADi integrator (cvodes or idas) over t_grid [s].
+
+    Either u_grid (m, N-1) or (m, N) — inputs held over each interval, the whole grid run in one
+    call — or controller(t, x) -> u evaluated at each interval's start (one integrator call per
+    interval). Errors inside CasADi return status "failed" with its message.
+    """
+    start = time.perf_counter()
+    t_grid = np.asarray(t_grid, dtype=float)
+    x0 = np.asarray(x0, dtype=float)
+    if t_grid.ndim != 1 or len(t_grid) < 2 or np.any(np.diff(t_grid) <= 0):
+        raise VehicleError("t_grid must be an increasing 1-D array of at least two times in s")
+    if x0.shape != (model.n_states,):
+        raise VehicleError(f"x0 has shape {x0.shape}; expected ({model.n_states},)")
+    if (controller is None) == (u_grid is None):
+        raise VehicleError("give exactly one of controller and u_grid")
+    intervals = len(t_grid) - 1
+    durations = np.diff(t_grid)
+    try:
+        if u_grid is not None:
+            u_grid = np.asarray(u_grid, dtype=float)
+            if u_grid.ndim == 1:
+                u_grid = np.repeat(u_grid[:, None], intervals, axis=1)
+            if u_grid.shape[0] != model.n_inputs or u_grid.shape[1] not in (intervals,
+                                                                           intervals + 1):
+                raise VehicleError(f"u_grid has shape {u_grid.shape}; expected "
+                                   f"({model.n_inputs}, {intervals}) or "
+                                   f"({model.n_inputs}, {intervals + 1})")
+            u_held = u_grid[:, :intervals]
+            run = _casadi_integrator(model, solver, t_grid, rtol, atol, options)
+            xf = np.array(run(x0=x0, u=u_held)["xf"]).reshape(model.n_states, intervals)
+            x = np.hstack([x0[:, None], xf])
+            u = np.hstack([u_held, u_held[:, -1:]]) if u_grid.shape[1] == intervals else u_grid
+        else:
+            control = _controller_function(model, controller)
+            step = _casadi_step(model, solver, rtol, atol, options)
+            x = np.zeros((model.n_states, intervals + 1))
+            u = np.zeros((model.n_inputs, intervals + 1))
+            x[:, 0] = x0
+            for k in range(intervals):
+                u[:, k] = np.asarray(control(t_grid[k], x[:, k]), dtype=float)
+                x[:, k + 1] = np.array(step(x0=x[:, k], p=np.append(u[:, k], durations[k]))
+                                       ["xf"]).ravel()
+            u[:, -1] = np.asarray(control(t_grid[-1], x[:, -1]), dtype=float)
+    except VehicleError:
+        raise
+    except Exception as error:  # noqa: BLE001 - reported, not raised (contract)
+        return _failed(model, f"CasADi {solver}: {error}".strip(),
+                       wall=time.perf_counter() - start)
+    if not np.all(np.isfinite(x)):
+        return _failed(model, "non-finite state", t_grid, x, u,
+                       wall=time.perf_counter() - start)
+    states, inputs, outputs = _histories(model, t_grid, x, u)
+    return SimulationResult(model.name, t_grid, states, inputs, outputs, "success",
+                            f"CasADi {solver} over {intervals} intervals", 0,
+                            time.perf_counter() - start)

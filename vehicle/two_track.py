@@ -1,0 +1,345 @@
+"""The two-track (four-wheel planar) model with the tyre at every corner.
+
+States ``vx_m_s, vy_m_s, yaw_rate_rad_s, wheel_speed_{fl,fr,rl,rr}_rad_s, x_m, y_m,
+yaw_angle_rad``. Inputs ``steer_angle_rad`` (front road-wheel steer of the equivalent single
+track; the left and right angles follow from the Ackermann factor), ``rear_steer_angle_rad``
+(both rear wheels, parallel), ``drive_torque_{fl,fr,rl,rr}_n_m`` (signed) and
+``brake_torque_{fl,fr,rl,rr}_n_m`` (magnitude >= 0 of a friction torque).
+
+Corners: i = fl (a, +t_f/2), fr (a, -t_f/2), rl (-b, +t_r/2), rr (-b, -t_r/2) in body axes.
+
+* **Ackermann** (steer delta, factor A, track t, wheelbase L): delta_l = atan2(L sin delta,
+  L cos delta - A (t/2) sin delta), delta_r = atan2(L sin delta, L cos delta + A (t/2) sin delta):
+  A = 0 parallel steer, A = 1 exact Ackermann (cot delta_r - cot delta_l = t/L), mirror-symmetric.
+* **Slips** from the hub velocity v_i = (vx - r y_i, vy + r x_i) turned into the wheel frame
+  (eqs. 16-17, kappa = (omega R - V_x)/|V_x|, tan alpha = -V_y/|V_x|) with the low-speed
+  treatment of :mod:`vehicle.model` (width ``low_speed_m_s``).
+* **Camber**: the tyre's gamma is +static camber on the left wheels and -static camber on the
+  right (mirrored), so a symmetric static camber gives no net side force or yaw moment.
+* **Wheel spin**: I_w d(omega)/dt = T_drive - T_brake s(omega) - R Fx, with the brake a friction
+  torque regularised as s(omega) = omega / sqrt(omega^2 + omega_b^2), omega_b =
+  ``brake_hold_speed_rad_s`` (default 0.05 rad/s): a held brake stops the wheel and holds it
+  against any drive torque below the brake torque to within a residual wheel speed
+  omega_b T_d / sqrt(T_b^2 - T_d^2) (about 0.03 rad/s at T_d = T_b/2).
+* **Body**: m (dvx/dt - vy r) = sum Fx_i + F_drag + F_roll, m (dvy/dt + vx r) = sum Fy_i,
+  Iz dr/dt = sum (x_i Fy_i - y_i Fx_i) + sum Mz_i, the wheel forces turned by the wheel's steer.
+  Drag F_drag = -rho c_dA vx |vx| / 2 on the body x axis, rolling resistance
+  F_roll = -c_rr m g vx/V_den (the low-speed divisor makes it vanish smoothly at rest).
+* **Load transfer**: longitudinal m h a_x / L (half per wheel) and lateral per axle
+  dFz_j = m a_y (h_j l_j / L + phi_j (h - h_axis)) / t_j, with h_j the roll-centre height, l_j the
+  distance of the other axle to the CG, phi_j the roll-stiffness share and h_axis the roll axis
+  height under the CG (Milliken & Milliken, Race Car Vehicle Dynamics, 1995, ch. 18; Gillespie,
+  Fundamentals of Vehicle Dynamics, 1992, ch. 8); solved with the accelerations as in
+  :mod:`vehicle.model`. Loads may go negative in a wheel lift; the tyre then gives no force.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import optimize
+
+from tyre import backend as _backend
+
+from vehicle.errors import VehicleError
+from vehicle.model import (Model, bounded_guess, path_rates, slip_speed, solve_wheel_loads,
+                           stiffness_estimate, tyre_function, wheel_slips)
+
+CORNERS = ("fl", "fr", "rl", "rr")
+
+
+class TwoTrack(Model):
+    """Two-track model (see the module docstring). Build it with :func:`two_track`."""
+
+    state_names = ("vx_m_s", "vy_m_s", "yaw_rate_rad_s",
+                   "wheel_speed_fl_rad_s", "wheel_speed_fr_rad_s",
+                   "wheel_speed_rl_rad_s", "wheel_speed_rr_rad_s",
+                   "x_m", "y_m", "yaw_angle_rad")
+    input_names = ("steer_angle_rad", "rear_steer_angle_rad",
+                   "drive_torque_fl_n_m", "drive_torque_fr_n_m",
+                   "drive_torque_rl_n_m", "drive_torque_rr_n_m",
+                   "brake_torque_fl_n_m", "brake_torque_fr_n_m",
+                   "brake_torque_rl_n_m", "brake_torque_rr_n_m")
+
+    def __init__(self, params, low_speed_m_s=0.5, brake_hold_speed_rad_s=0.05,
+                 load_transfer=True, load_transfer_iterations=2):
+        super().__init__(params)
+        if not low_speed_m_s > 0.0:
+            raise VehicleError(f"low_speed_m_s = {low_speed_m_s!r} m/s; expected > 0 m/s")
+        if not brake_hold_speed_rad_s > 0.0:
+            raise VehicleError(f"brake_hold_speed_rad_s = {brake_hold_speed_rad_s!r} rad/s; "
+                               f"expected > 0 rad/s")
+        if int(load_transfer_iterations) < 1:
+            raise VehicleError(f"load_transfer_iterations = {load_transfer_iterations!r}; "
+                               f"expected an integer >= 1")
+        self.name = "two_track"
+        self.low_speed_m_s = float(low_speed_m_s)
+        self.brake_hold_speed_rad_s = float(brake_hold_speed_rad_s)
+        self.load_transfer = bool(load_transfer)
+        self.load_transfer_iterations = int(load_transfer_iterations)
+        p = params
+        a, b, L = p.cg_to_front_axle_m, p.cg_to_rear_axle_m, p.wheelbase_m
+        self.corner_x_m = (a, a, -b, -b)
+        self.corner_y_m = (0.5 * p.track_front_m, -0.5 * p.track_front_m,
+                           0.5 * p.track_rear_m, -0.5 * p.track_rear_m)
+        self.camber_rad = (p.static_camber_front_rad, -p.static_camber_front_rad,
+                           p.static_camber_rear_rad, -p.static_camber_rear_rad)
+        self._tyres = (tyre_function(p.tyre_front),) * 2 + (tyre_function(p.tyre_rear),) * 2
+        self._tyre_objects = (p.tyre_front,) * 2 + (p.tyre_rear,) * 2
+        sf, sr = p.static_wheel_loads_n
+        self.static_loads_n = (sf, sf, sr, sr)
+        m, h = p.mass_kg, p.cg_height_m
+        lon = 0.5 * m * h / L
+        h_axis = p.roll_centre_height_front_m + (p.roll_centre_height_rear_m
+                                                 - p.roll_centre_height_front_m) * a / L
+        lat_f = m * (p.roll_centre_height_front_m * b / L
+                     + p.roll_stiffness_front_fraction * (h - h_axis)) / p.track_front_m
+        lat_r = m * (p.roll_centre_height_rear_m * a / L
+                     + (1.0 - p.roll_stiffness_front_fraction) * (h - h_axis)) / p.track_rear_m
+        # dFz_i = A_xi a_x + A_yi a_y  [N per m/s^2]; a_y > 0 (left turn) loads the right wheels
+        self.transfer_x = (-lon, -lon, lon, lon)
+        self.transfer_y = (-lat_f, lat_f, -lat_r, lat_r)
+
+    # ------------------------------------------------------------------ geometry
+    def wheel_steer_angles(self, steer, rear_steer, bk):
+        """(delta_fl, delta_fr, delta_rl, delta_rr) [rad] with the parametrised Ackermann."""
+        p = self.params
+        L = p.wheelbase_m
+        k = p.ackermann_factor * 0.5 * p.track_front_m
+        s, c = L * bk.sin(steer), L * bk.cos(steer)
+        ks = k * bk.sin(steer)
+        return bk.atan2(s, c - ks), bk.atan2(s, c + ks), rear_steer, rear_steer
+
+    # ------------------------------------------------------------------ equations
+    def _evaluate(self, xs, us, bk, outputs=False, stiffness=False):
+        p = self.params
+        vx, vy, yaw_rate = xs[0], xs[1], xs[2]
+        omegas = xs[3:7]
+        yaw_angle = xs[9]
+        steer, rear_steer = us[0], us[1]
+        drive = us[2:6]
+        brake = us[6:10]
+        m, R, v0 = p.mass_kg, p.wheel_radius_m, self.low_speed_m_s
+
+        deltas = self.wheel_steer_angles(steer, rear_steer, bk)
+        cos_d = [bk.cos(d) for d in deltas]
+        sin_d = [bk.sin(d) for d in deltas]
+        kappas, alphas, v_dens = [], [], []
+        for i in range(4):
+            hub_x = vx - yaw_rate * self.corner_y_m[i]
+            hub_y = vy + yaw_rate * self.corner_x_m[i]
+            wheel_x = cos_d[i] * hub_x + sin_d[i] * hub_y
+            wheel_y = -sin_d[i] * hub_x + cos_d[i] * hub_y
+            kappa, alpha, v_den = wheel_slips(wheel_x, wheel_y, omegas[i] * R, v0, bk)
+            kappas.append(kappa)
+            alphas.append(alpha)
+            v_dens.append(v_den)
+
+        drag = -0.5 * p.air_density_kg_m3 * p.drag_area_m2 * vx * bk.abs(vx)
+        rolling = -p.rolling_resistance_coefficient * m * p.gravity_m_s2 * vx / slip_speed(
+            vx, v0, bk)
+        external_x = drag + rolling
+
+        def evaluate(loads):
+            forces = [self._tyres[i](kappas[i], alphas[i], loads[i], self.camber_rad[i], bk)
+                      for i in range(4)]
+            body_x = [f[0] * cos_d[i] - f[1] * sin_d[i] for i, f in enumerate(forces)]
+            body_y = [f[0] * sin_d[i] + f[1] * cos_d[i] for i, f in enumerate(forces)]
+            return forces, body_x, body_y
+
+        if self.load_transfer:
+            loads, forces, body_x, body_y = solve_wheel_loads(
+                evaluate, self.static_loads_n, self.transfer_x, self.transfer_y, m,
+                external_x + 0.0 * vx, 0.0, self.load_transfer_iterations, bk,
+                guess_x=bounded_guess((sum(drive) - sum(brake[i] * omegas[i] / bk.sqrt(
+                    omegas[i] * omegas[i] + self.brake_hold_speed_rad_s ** 2)
+                    for i in range(4))) / (R * m) + external_x / m, bk),
+                guess_y=bounded_guess(vx * yaw_rate, bk))
+        else:
+            loads = [s + 0.0 * vx for s in self.static_loads_n]
+            forces, body_x, body_y = evaluate(loads)
+
+        fx_body = sum(body_x) + external_x
+        fy_body = sum(body_y)
+        yaw_moment = sum(self.corner_x_m[i] * body_y[i] - self.corner_y_m[i] * body_x[i]
+                         + forces[i][2] for i in range(4))
+        ax_body = fx_body / m
+        ay_body = fy_body / m
+        wb = self.brake_hold_speed_rad_s
+        wheel_acc = []
+        brake_torque = []
+        for i in range(4):
+            friction = brake[i] * omegas[i] / bk.sqrt(omegas[i] * omegas[i] + wb * wb)
+            brake_torque.append(friction)
+            wheel_acc.append((drive[i] - friction - R * forces[i][0]) / p.wheel_inertia_kg_m2)
+        dx, dy, dpsi = path_rates(vx, vy, yaw_rate, yaw_angle, bk)
+        derivative = [ax_body + vy * yaw_rate, ay_body - vx * yaw_rate,
+                      yaw_moment / p.yaw_inertia_kg_m2, *wheel_acc, dx, dy, dpsi]
+        q = {"derivative": derivative}
+
+        if stiffness:
+            # A sparse estimate of the jacobian for the batch integrator's linearly implicit
+            # steps (its accuracy sets the error constant, not the order). The stiff part is
+            # the slip-ratio channel: sum over wheels of (d rhs / d kappa_i) (d kappa_i / d x),
+            # with dFx/dkappa from a forward difference of the tyre at the loads in use; the
+            # brake friction's secant slope (which keeps a braked wheel from overshooting zero
+            # speed) and cornering-stiffness terms for vy and r on the diagonal.
+            entries = []
+            step = 1e-6
+            Iz, Iw = p.yaw_inertia_kg_m2, p.wheel_inertia_kg_m2
+            d_vy = 0.0 * vx
+            d_r = 0.0 * vx
+            for i in range(4):
+                _, c_alpha = stiffness_estimate(self._tyre_objects[i], loads[i], bk)
+                shifted = self._tyres[i](kappas[i] + step, alphas[i], loads[i],
+                                         self.camber_rad[i], bk)[0]
+                slope = bk.fmax((shifted - forces[i][0]) / step, 0.0)
+                xi, yi = self.corner_x_m[i], self.corner_y_m[i]
+                hub_x = vx - yaw_rate * yi
+                hub_y = vy + yaw_rate * xi
+                wheel_x = cos_d[i] * hub_x + sin_d[i] * hub_y
+                den_slope = bk.where(bk.abs(wheel_x) > v0, bk.sign(wheel_x), wheel_x / v0)
+                dkappa = -(1.0 + kappas[i] * den_slope) / v_dens[i]
+                # d kappa_i / d (vx, vy, r, omega_i)
+                grad = ((0, dkappa * cos_d[i]), (1, dkappa * sin_d[i]),
+                        (2, dkappa * (sin_d[i] * xi - cos_d[i] * yi)), (3 + i, R / v_dens[i]))
+                # d rhs / d kappa_i (through Fx_i in the wheel frame)
+                effect = ((0, slope * cos_d[i] / m), (1, slope * sin_d[i] / m),
+                          (2, slope * (xi * sin_d[i] - yi * cos_d[i]) / Iz),
+                          (3 + i, -slope * R / Iw))
+                for row, a in effect:
+                    for col, b in grad:
+                        entries.append((row, col, a * b))
+                brake_secant = brake[i] / bk.sqrt(omegas[i] * omegas[i] + wb * wb)
+                entries.append((3 + i, 3 + i, -brake_secant / Iw))
+                d_vy = d_vy - c_alpha / (m * v_dens[i])
+                d_r = d_r - c_alpha * xi * xi / (Iz * v_dens[i])
+            entries.append((1, 1, d_vy))
+            entries.append((2, 2, d_r))
+            q["jacobian_entries"] = entries
+
+        if outputs:
+            speed = bk.sqrt(vx * vx + vy * vy)
+            if self.load_transfer:
+                # the accelerations the loads were solved for vs those the final forces give
+                lon, lat_f = self.transfer_x[2], self.transfer_y[1]
+                ax_used = ((loads[2] - self.static_loads_n[2]) + (loads[3]
+                           - self.static_loads_n[3])) / (2.0 * lon)
+                ay_used = ((loads[1] - self.static_loads_n[1]) - (loads[0]
+                           - self.static_loads_n[0])) / (2.0 * lat_f)
+                residual = bk.sqrt((ax_body - ax_used) ** 2 + (ay_body - ay_used) ** 2)
+            else:
+                residual = 0.0 * vx
+            o = {
+                "speed_m_s": speed,
+                "longitudinal_velocity_m_s": vx,
+                "lateral_velocity_m_s": vy,
+                "yaw_rate_rad_s": yaw_rate,
+                "sideslip_angle_rad": bk.atan2(vy, vx),
+                "lateral_acceleration_m_s2": ay_body,
+                "longitudinal_acceleration_m_s2": ax_body,
+                "steer_angle_rad": steer,
+                "rear_steer_angle_rad": rear_steer,
+                "slip_angle_front_rad": 0.5 * (alphas[0] + alphas[1]),
+                "slip_angle_rear_rad": 0.5 * (alphas[2] + alphas[3]),
+                "axle_load_front_n": loads[0] + loads[1],
+                "axle_load_rear_n": loads[2] + loads[3],
+                "tyre_force_x_front_n": forces[0][0] + forces[1][0],
+                "tyre_force_y_front_n": forces[0][1] + forces[1][1],
+                "tyre_force_x_rear_n": forces[2][0] + forces[3][0],
+                "tyre_force_y_rear_n": forces[2][1] + forces[3][1],
+                "drag_force_n": drag,
+                "rolling_resistance_force_n": rolling,
+                "load_transfer_residual_m_s2": residual,
+            }
+            for i, corner in enumerate(CORNERS):
+                o[f"wheel_steer_angle_{corner}_rad"] = deltas[i]
+                o[f"wheel_load_{corner}_n"] = loads[i]
+                o[f"slip_ratio_{corner}"] = kappas[i]
+                o[f"slip_angle_{corner}_rad"] = alphas[i]
+                o[f"tyre_force_x_{corner}_n"] = forces[i][0]
+                o[f"tyre_force_y_{corner}_n"] = forces[i][1]
+                o[f"aligning_torque_{corner}_n_m"] = forces[i][2]
+                o[f"brake_friction_torque_{corner}_n_m"] = brake_torque[i]
+                o[f"drive_torque_{corner}_n_m"] = drive[i]
+            q["outputs"] = o
+        return q
+
+    # ------------------------------------------------------------------ commands
+    def wheel_torques(self, longitudinal_force):
+        """(drive torques (4), brake torques (4)) [N m] for a total longitudinal force command [N]
+        (> 0 drive by the drive layout, < 0 brake by the brake balance; the brake-balance
+        helper). Works on floats, numpy arrays and CasADi expressions."""
+        p = self.params
+        bk = _backend.select(longitudinal_force)
+        if bk is _backend.MATH:
+            bk = _backend.NUMPY
+        R = p.wheel_radius_m
+        drive = bk.fmax(longitudinal_force, 0.0) * R
+        brake = bk.fmax(-longitudinal_force, 0.0) * R
+        df, bf = p.drive_front_share, p.brake_front_fraction
+        drive_t = (0.5 * df * drive, 0.5 * df * drive, 0.5 * (1 - df) * drive,
+                   0.5 * (1 - df) * drive)
+        brake_t = (0.5 * bf * brake, 0.5 * bf * brake, 0.5 * (1 - bf) * brake,
+                   0.5 * (1 - bf) * brake)
+        return drive_t, brake_t
+
+    def control(self, steer_angle, longitudinal_force, rear_steer_angle=0.0):
+        """Inputs from the high-level command (road-wheel steer [rad], total longitudinal tyre
+        force [N], rear steer [rad]); numpy arrays broadcast and stack along the first axis,
+        CasADi expressions give a column."""
+        if any(_backend.is_symbolic(v) for v in (steer_angle, longitudinal_force,
+                                                 rear_steer_angle)):
+            import casadi
+            drive, brake = self.wheel_torques(longitudinal_force)
+            return casadi.vertcat(steer_angle, rear_steer_angle, *drive, *brake)
+        steer, force, rear = np.broadcast_arrays(np.asarray(steer_angle, dtype=float),
+                                                 np.asarray(longitudinal_force, dtype=float),
+                                                 np.asarray(rear_steer_angle, dtype=float))
+        drive, brake = self.wheel_torques(force)
+        return np.stack([steer, rear, *np.broadcast_arrays(*drive, *brake)])
+
+    def longitudinal_command(self, u):
+        """The total longitudinal force command [N] that control() turned into u."""
+        u = np.asarray(u, dtype=float)
+        R = self.params.wheel_radius_m
+        return (u[2:6].sum(axis=0) - u[6:10].sum(axis=0)) / R
+
+    def straight_running(self, speed_m_s):
+        """(x0, u0): straight running at speed_m_s with the drive balancing the resistances and
+        every wheel at its equilibrium slip: an equilibrium of every dynamic state (solved for
+        the four wheel speeds and the force command together)."""
+        speed = float(speed_m_s)
+        R = self.params.wheel_radius_m
+        base = self.state_vector(vx_m_s=speed, **{f"wheel_speed_{c}_rad_s": speed / R
+                                                  for c in CORNERS})
+        wheels = [self.state_index(f"wheel_speed_{c}_rad_s") for c in CORNERS]
+        index = [self.state_index("vx_m_s")] + wheels
+        scale = np.array([1.0] + [self.params.wheel_inertia_kg_m2 / R] * 4)
+        resist = -float(self.rhs(base, self.control(0.0, 0.0))[index[0]]) * self.params.mass_kg
+
+        def residual(z):
+            x = base.copy()
+            x[wheels] = base[wheels] + z[:4]
+            return self.rhs(x, self.control(0.0, z[4]))[index] * scale
+
+        solution = optimize.root(residual, np.array([0.0, 0.0, 0.0, 0.0, resist]),
+                                 method="hybr", options={"xtol": 1e-13})
+        if not np.max(np.abs(residual(solution.x))) <= 1e-8:
+            raise VehicleError(f"straight running at {speed:g} m/s not found: "
+                               f"{solution.message}")
+        x0 = base.copy()
+        x0[wheels] = base[wheels] + solution.x[:4]
+        return x0, self.control(0.0, solution.x[4])
+
+
+def two_track(params, **options) -> TwoTrack:
+    """The two-track model of a vehicle (VehicleParameters or a name/path for vehicle.load).
+
+    options: low_speed_m_s (slip regularisation width, default 0.5 m/s), brake_hold_speed_rad_s
+    (brake friction regularisation, default 0.05 rad/s), load_transfer (default True),
+    load_transfer_iterations (default 2).
+    """
+    from vehicle.parameters import load
+    return TwoTrack(load(params), **options)
