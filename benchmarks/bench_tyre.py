@@ -15,7 +15,7 @@ import numpy as np
 import tyre
 
 N = 1_000_000
-REPEATS = 7
+REPEATS = 15  # interleaved; the minimum filters out the other users of the machine
 TARGETS = {"fy0": 1.3, "forces": 6.0}
 
 

@@ -42,8 +42,10 @@ def _parser():
                      help="set a scenario parameter; repeatable")
     every = sub.add_parser("all", help="the whole gallery")
     every.add_argument("--out", default=str(GALLERY_DIR), help="output directory (default results/)")
-    every.add_argument("--vehicle")
-    every.add_argument("--tyre")
+    every.add_argument("--vehicle", help="vehicle: shipped name or TOML path")
+    every.add_argument("--tyre", help="tyre on both axles: shipped name or file path")
+    every.add_argument("--every", action="store_true",
+                       help="also the scenarios kept out of the gallery (long studies)")
     sub.add_parser("sweep", help="a parameter sweep (scenarios.sweep)", add_help=False)
     return parser
 
@@ -141,12 +143,16 @@ def main(argv=None) -> int:
         if args.command == "all":
             setup = registry.Setup(vehicle=args.vehicle or "midsize_sedan", tyre=args.tyre)
             failures = 0
-            for name in registry.names():
+            chosen = [e.name for e in registry.scenarios() if e.gallery or args.every]
+            for name in chosen:
                 try:
                     _run_one(name, setup, {}, args.out)
                 except known as error:
                     failures += 1
                     _fail(f"{name}: {error}", 1)
+                except Exception as error:  # a bug in one scenario must not stop the gallery
+                    failures += 1
+                    _fail(f"{name}: {type(error).__name__}: {error}", 1)
             for module, error in scenarios.IMPORT_ERRORS.items():
                 _fail(f"scenarios.{module} did not import: {error}", 1)
                 failures += 1

@@ -13,7 +13,8 @@ widths (the left part of lane 1 at its end, the lower part of lanes 3 and 5; a s
 cubic through those points, see :func:`course`): the look-ahead point lies ``preview_s`` of
 travel ahead of the front axle (at least 5 m), and the road-wheel steer is
 delta = gain * atan(2 L sin(eta) / l_d), eta the angle of the look-ahead point seen from the
-rear axle, l_d its distance. As ISO 3888-2 prescribes, the throttle is released at the entry
+rear axle, l_d its distance; the pose used is the one predicted ``prediction_s`` ahead at the
+present velocities and yaw rate (a driver anticipating the car's lag). As ISO 3888-2 prescribes, the throttle is released at the entry
 of the course (``speed_control=coast``); ``hold`` keeps the speed with the speed controller.
 
 Metrics: cones hit (a cone counts when it lies inside the body outline at some instant; the
@@ -111,8 +112,10 @@ def violation(sections, corners):
 @scenario("double_lane_change",
           "ISO 3888-2 double lane change with a pure-pursuit driver: cones hit, peaks, exit speed",
           parameters=(
-              Parameter("speed_m_s", 22.22, "m/s", "entry speed (80 km/h)", 3.0, 60.0),
-              Parameter("preview_s", 0.55, "s", "driver's look-ahead time", 0.1, 3.0),
+              Parameter("speed_m_s", 16.67, "m/s", "entry speed (60 km/h)", 3.0, 60.0),
+              Parameter("preview_s", 0.3, "s", "driver's look-ahead time", 0.1, 3.0),
+              Parameter("prediction_s", 0.2, "s",
+                        "driver's prediction of the car's pose (lag compensation)", 0.0, 1.0),
               Parameter("steer_gain", 1.0, "-", "driver's steer gain on pure pursuit", 0.2, 3.0),
               Parameter("speed_control", "coast", "-",
                         "coast (throttle released at entry, ISO 3888-2) or hold the speed",
@@ -137,12 +140,22 @@ def double_lane_change(setup, p):
     iyaw = va.state_index(m, ("yaw_angle_rad",))
     ivx = va.state_index(m, va.LONGITUDINAL_VELOCITY_STATES)
 
+    ivy = va.state_index(m, ("vy_m_s", "lateral_velocity_m_s", "vy"))
+    ir = va.state_index(m, ("yaw_rate_rad_s",))
+
     def steer(t, x):
-        yaw = x[iyaw]
+        # the pose the car will have after prediction_s at its present velocities (a driver
+        # who anticipates the car's lag); pure pursuit from there
+        tau = p.prediction_s
+        yaw_now = x[iyaw]
+        cn, sn = math.cos(yaw_now), math.sin(yaw_now)
+        x_now = x[ix] + (x[ivx] * cn - x[ivy] * sn) * tau
+        y_now = x[iy] + (x[ivx] * sn + x[ivy] * cn) * tau
+        yaw = yaw_now + x[ir] * tau
         c, s = math.cos(yaw), math.sin(yaw)
-        x_rear, y_rear = x[ix] - b * c, x[iy] - b * s
+        x_rear, y_rear = x_now - b * c, y_now - b * s
         distance = max(p.preview_s * max(x[ivx], 1.0), 5.0)
-        x_target = x[ix] + a * c + distance
+        x_target = x_now + a * c + distance
         y_target = float(reference(x_target))
         dx, dy = x_target - x_rear, y_target - y_rear
         eta = math.atan2(-s * dx + c * dy, c * dx + s * dy)

@@ -79,7 +79,41 @@ def _force_command(m, u0) -> float:
     return float((np.asarray(u0, float) - lo) @ d / (d @ d) * 1000.0)
 
 
-def linear_system(m, x0, u0, outputs=("yaw_rate_rad_s", "lateral_acceleration_m_s2")):
+OUTPUTS = ("yaw_rate_rad_s", "lateral_acceleration_m_s2")
+
+
+class Linearizer:
+    """vehicle.linearize for many operating points of one model: the same CasADi jacobians of
+    m.rhs and m.outputs (dynamic states, the steer input), built once and evaluated per point.
+    (vehicle.linearize builds its CasADi Function on every call, about 1 s; a speed scan calls
+    it dozens of times.) tests/scenarios/test_linear_analysis.py checks both agree."""
+
+    def __init__(self, m, outputs=OUTPUTS):
+        import casadi as ca
+        self.m, self.outputs = m, tuple(outputs)
+        x = ca.SX.sym("x", m.n_states)
+        u = ca.SX.sym("u", m.n_inputs)
+        f = m.rhs(x, u)
+        signals = m.outputs(x, u)
+        y = ca.vertcat(*[x[m.state_index(n)] if n in m.state_names else signals[n] + 0 * x[0]
+                         for n in self.outputs])
+        self.si = [m.state_index(n) for n in m.dynamic_state_names]
+        self.ui = [m.input_index("steer_angle_rad")]
+        self.function = ca.Function("linearization", [x, u],
+                                    [ca.jacobian(f, x), ca.jacobian(f, u), ca.jacobian(y, x),
+                                     ca.jacobian(y, u)])
+
+    def __call__(self, x0, u0):
+        import control
+        A, B, C, D = (np.array(v) for v in self.function(np.asarray(x0, float),
+                                                          np.asarray(u0, float)))
+        si, ui = self.si, self.ui
+        return control.ss(A[np.ix_(si, si)], B[np.ix_(si, ui)], C[:, si], D[:, ui],
+                          states=list(self.m.dynamic_state_names), inputs=["steer_angle_rad"],
+                          outputs=list(self.outputs), name=f"{self.m.name}_linear")
+
+
+def linear_system(m, x0, u0, outputs=OUTPUTS):
     """vehicle.linearize at (x0, u0): dynamic states, the steer input, the given outputs."""
     return _vehicle().linearize(m, x0, u0, inputs=["steer_angle_rad"], outputs=list(outputs))
 
@@ -122,10 +156,11 @@ class Modes:
 def modes_over_speed(p, model: str, speeds, factors=None, linear=False) -> Modes:
     """Linearise at straight running at each speed; the lateral modes and the DC yaw gain."""
     m = model_with_factors(p, model, factors, linear)
+    linearize = Linearizer(m)
     pairs, omegas, zetas, gains, systems = [], [], [], [], []
     for speed in np.asarray(speeds, float):
         x0, u0 = m.straight_running(float(speed))
-        sys = linear_system(m, x0, u0)
+        sys = linearize(x0, u0)
         pair = lateral_pair(sys, p.wheelbase_m)
         omega, zeta = frequency_and_damping(pair)
         pairs.append(pair)
@@ -148,6 +183,7 @@ def modes_over_lateral_acceleration(p, model: str, speed_m_s: float, acceleratio
     theta = (np.array([[factors[q]] for q in quantities]) if quantities else np.ones((1, 1)))
     equations = sensitivity.SteadyStateEquations(p, model, quantities, speed_m_s)
     m = model_with_factors(p, model, factors)
+    linearize = Linearizer(m)
     pairs, omegas, zetas, gains, systems = [], [], [], [], []
     z = None
     for level in np.asarray(accelerations, float):
@@ -168,7 +204,7 @@ def modes_over_lateral_acceleration(p, model: str, speed_m_s: float, acceleratio
         x[equations.dynamic] = z[: equations.nz - 2, 0]
         u = np.asarray(m.control(float(z[equations.steer_index, 0]),
                                  float(z[equations.force_index, 0])), float)
-        sys = linear_system(m, x, u)
+        sys = linearize(x, u)
         pair = lateral_pair(sys, p.wheelbase_m)
         omega, zeta = frequency_and_damping(pair)
         pairs.append(pair)
@@ -180,11 +216,16 @@ def modes_over_lateral_acceleration(p, model: str, speed_m_s: float, acceleratio
                  np.array(omegas), np.array(zetas), np.array(gains), systems)
 
 
-def largest_real_part(p, model, speed, factors=None, linear=False) -> float:
+def largest_real_part(p, model, speed, factors=None, linear=False, _cache={}) -> float:
     """The larger real part of the lateral pair at straight running [1/s]."""
-    m = model_with_factors(p, model, factors, linear)
+    key = (id(p), model, repr(factors), linear)
+    if key not in _cache:
+        _cache.clear()
+        m = model_with_factors(p, model, factors, linear)
+        _cache[key] = (m, Linearizer(m), p)
+    m, linearize, _ = _cache[key]
     x0, u0 = m.straight_running(float(speed))
-    return float(lateral_pair(linear_system(m, x0, u0), p.wheelbase_m).real.max())
+    return float(lateral_pair(linearize(x0, u0), p.wheelbase_m).real.max())
 
 
 def critical_speed(p, model: str, factors=None, linear=False, low=5.0, high=80.0,
@@ -254,7 +295,9 @@ def linear_analysis_scenario(setup, parameters):
     import matplotlib.pyplot as plt
     p = setup.parameters()
     kind = parameters.model
-    speeds = np.linspace(5.0, parameters.max_speed_m_s, 23)
+    speeds = np.unique(np.concatenate([np.linspace(5.0, parameters.max_speed_m_s, 23),
+                                       [10.0, 20.0, 30.0, 40.0, 80 / 3.6]]))
+    speeds = speeds[speeds <= parameters.max_speed_m_s]
     nominal = modes_over_speed(p, kind, speeds)
     factors = {"rear.cornering_stiffness": parameters.oversteer_rear_cornering_stiffness}
     oversteer_speeds = np.linspace(5.0, 80.0, 31)
@@ -295,9 +338,8 @@ def linear_analysis_scenario(setup, parameters):
     for speed in (10.0, 20.0, 30.0, 40.0):
         if speed > parameters.max_speed_m_s:
             continue
-        m = model_with_factors(p, kind)
-        x0, u0 = m.straight_running(speed)
-        magnitude, phase = bode_data(linear_system(m, x0, u0), frequencies)
+        sys = nominal.systems[int(np.argmin(np.abs(speeds - speed)))]
+        magnitude, phase = bode_data(sys, frequencies)
         axes[1, 0].semilogx(frequencies, 20 * np.log10(magnitude), label=f"{speed:g} m/s")
         axes[1, 1].semilogx(frequencies, phase, label=f"{speed:g} m/s")
     axes[1, 0].set_xlabel("steer frequency [Hz]")

@@ -235,6 +235,8 @@ class Problem:
     control_rate_weights: name -> (w, scale), adds w * sum_{k>=1} ((u_k - u_{k-1})/scale)^2;
     initial_guess: name -> constant value, or array of mesh values (N+1,) for states /
     interval values (N,) for controls; omitted names are 0.
+    time_weight: weight of T (1: minimum time; 0 with terminal_weights: e.g. the lowest final
+    speed, the most deceleration on a given line).
     """
 
     model: CurvilinearModel
@@ -248,6 +250,8 @@ class Problem:
     control_rate_weights: Mapping[str, tuple[float, float]] = field(default_factory=dict)
     initial_guess: Mapping[str, object] = field(default_factory=dict)
     lateral_offset_state: str | None = None  # bounded by road.lateral_limit_m when given
+    time_weight: float = 1.0                 # weight of the manoeuvre time T in the objective
+    terminal_weights: Mapping[str, float] = field(default_factory=dict)  # adds w * x_name(S)
 
     def check(self):
         names = set(self.model.state_names)
@@ -257,7 +261,8 @@ class Problem:
                                       ("control_bounds", self.control_bounds, controls),
                                       ("control_square_weights", self.control_square_weights, controls),
                                       ("control_rate_weights", self.control_rate_weights, controls),
-                                      ("initial_guess", self.initial_guess, names | controls)):
+                                      ("initial_guess", self.initial_guess, names | controls),
+                                      ("terminal_weights", self.terminal_weights, names)):
             unknown = set(mapping) - valid
             if unknown:
                 raise OCPError(f"{label}: unknown name(s) {sorted(unknown)}; valid: {sorted(valid)}")
@@ -582,7 +587,9 @@ def build(problem: Problem, options: SolverOptions = SolverOptions()) -> Built:
 
     # ---- objective --------------------------------------------------------------------------
     time_total = ca.sum2(dt_all)
-    objective = time_total
+    objective = problem.time_weight * time_total
+    for name, weight in problem.terminal_weights.items():
+        objective = objective + weight * X_all[model.state_names.index(name), N]
     for name, weight in problem.control_square_weights.items():
         i = model.control_names.index(name)
         objective = objective + weight * ca.dot(ca.DM(h), U_all[i, :].T ** 2)

@@ -17,16 +17,16 @@ def _first(result, *names):
 
 def figure(results, labels=None, title="Minimum-time corner", speed_state="longitudinal_velocity_m_s",
            offset_state="lateral_offset_m"):
-    """A 2 x 3 figure; ``results`` is one OCPResult or a list of them (same road)."""
+    """A 2 x 4 figure; ``results`` is one OCPResult or a list of them (same road)."""
     import matplotlib.pyplot as plt
 
     if not isinstance(results, (list, tuple)):
         results = [results]
     labels = labels or [f"{r.model_name}: T = {r.manoeuvre_time_s:.4f} s" for r in results]
     road = results[0].road
-    fig, axes = plt.subplots(2, 3, figsize=(16, 9.5))
-    ax_path, ax_speed, ax_slip = axes[0]
-    ax_gg, ax_use, ax_ctrl = axes[1]
+    fig, axes = plt.subplots(2, 4, figsize=(21, 9.5))
+    ax_path, ax_offset, ax_speed, ax_slip = axes[0]
+    ax_gg, ax_use, ax_ctrl, ax_time = axes[1]
 
     s_fine = np.linspace(0.0, road.length_m, 600)
     for offset, style, name in ((0.0, "k-.", "centre line"),
@@ -42,6 +42,8 @@ def figure(results, labels=None, title="Minimum-time corner", speed_state="longi
         n = _first(result, offset_state)
         x, y = road.global_path(result.s_m, n)
         ax_path.plot(x, y, color=c, lw=1.6, label=label)
+        ax_offset.plot(result.s_m, n, color=c, lw=1.4, label=label)
+        ax_time.plot(result.s_m, result.time_s, color=c, lw=1.4, label=label)
         speed = result.outputs.get("speed_m_s")
         ax_speed.plot(result.s_points_m, speed, color=c, lw=1.4, label=label)
         ax_slip.plot(result.s_points_m, result.outputs["slip_angle_front_rad"], color=c, lw=1.4,
@@ -75,9 +77,17 @@ def figure(results, labels=None, title="Minimum-time corner", speed_state="longi
     ax_path.set_xlabel("global x [m]")
     ax_path.set_ylabel("global y [m]")
     ax_path.set_title("path on the road")
-    ax_path.legend(fontsize=7, loc="lower right")
+    ax_path.legend(fontsize=7, loc="upper left")
     edges = np.cumsum(road.segment_lengths_m)[:-1]
-    for ax in (ax_speed, ax_slip, ax_use, ax_ctrl):
+    ax_offset.axhline(road.lateral_limit_m, color="k", ls=":", lw=0.8, label="CG limit")
+    ax_offset.axhline(-road.lateral_limit_m, color="k", ls=":", lw=0.8)
+    ax_offset.set_ylabel("lateral offset n (left of centre line +) [m]")
+    ax_offset.set_title("line: lateral offset from the centre line")
+    ax_offset.legend(fontsize=7)
+    ax_time.set_ylabel("time [s]")
+    ax_time.set_title("elapsed time")
+    ax_time.legend(fontsize=7)
+    for ax in (ax_offset, ax_speed, ax_slip, ax_use, ax_ctrl, ax_time):
         for edge in edges:
             ax.axvline(edge, color="0.7", lw=0.8, ls=":")
         ax.set_xlabel("arc length along the centre line s [m]")
@@ -88,11 +98,10 @@ def figure(results, labels=None, title="Minimum-time corner", speed_state="longi
     ax_slip.set_ylabel("slip angle [rad]")
     ax_slip.set_title("axle slip angles")
     ax_slip.legend(fontsize=7)
-    theta = np.linspace(0, 2 * np.pi, 200)
     ax_gg.set_xlabel("lateral acceleration ay [g]")
     ax_gg.set_ylabel("longitudinal acceleration ax [g]")
     ax_gg.set_title("g-g diagram (collocation points)")
-    ax_gg.set_aspect("equal")
+    ax_gg.set_aspect("equal", adjustable="datalim")
     ax_gg.grid(alpha=0.3)
     ax_gg.legend(fontsize=7)
     ax_use.set_ylabel("friction utilisation sqrt((Fx/muFz)^2 + (Fy/muFz)^2) [-]")
@@ -102,7 +111,6 @@ def figure(results, labels=None, title="Minimum-time corner", speed_state="longi
     ax_ctrl.set_ylabel("road-wheel steer angle [deg] (solid)")
     ax_ctrl.set_title("controls")
     ax_ctrl.legend(fontsize=7, loc="upper right")
-    del theta
     fig.suptitle(title)
     fig.tight_layout()
     return fig

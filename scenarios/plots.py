@@ -284,7 +284,8 @@ def double_lane_change(course, columns, outlines, reference, title, hit_cones):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title("Course and path (note the different x and y scales)")
-    ax.legend(fontsize=8, loc="lower right", ncol=3)
+    ax.legend(fontsize=8, loc="upper left", ncol=2)
+    ax.set_ylim(min(-1.5, ax.get_ylim()[0]), ax.get_ylim()[1] + 1.5)
     ax.grid(True, alpha=0.35)
     x = columns["x_m"]
     left = fig.add_subplot(grid[1, 0])

@@ -160,6 +160,7 @@ class Scenario:
     function: Callable
     parameters: tuple[Parameter, ...]
     uses_vehicle: bool = True
+    gallery: bool = True
 
     def parameter(self, key: str) -> Parameter:
         for p in self.parameters:
@@ -183,8 +184,13 @@ class Scenario:
 _REGISTRY: dict[str, Scenario] = {}
 
 
-def scenario(name: str, description: str, parameters=(), uses_vehicle: bool = True):
-    """Decorator: register ``function(setup, parameters) -> ScenarioResult`` under ``name``."""
+def scenario(name: str, description: str, parameters=(), uses_vehicle: bool = True,
+             gallery: bool = True):
+    """Decorator: register ``function(setup, parameters) -> ScenarioResult`` under ``name``.
+
+    uses_vehicle=False for scenarios on a tyre alone (the JSON then records the tyre only);
+    gallery=False keeps a long study out of ``python -m scenarios all`` (it still runs with
+    ``run NAME`` and with ``all --every``)."""
     if "\n" in description:
         raise ValueError("a scenario description is one line")
 
@@ -195,7 +201,8 @@ def scenario(name: str, description: str, parameters=(), uses_vehicle: bool = Tr
                                                                 function.__qualname__):
                 raise ValueError(f"scenario {name!r} is already registered by "
                                  f"{existing.__module__}")
-        _REGISTRY[name] = Scenario(name, description, function, tuple(parameters), uses_vehicle)
+        _REGISTRY[name] = Scenario(name, description, function, tuple(parameters), uses_vehicle,
+                                   gallery)
         return function
 
     return register

@@ -68,17 +68,41 @@ def build_model(p, model: str):
     vehicle = _vehicle()
     if model == "single_track":
         return vehicle.single_track(p)
+    if model == "single_track_linear":
+        return vehicle.single_track(p, linear=True)
     if model == "two_track":
         return vehicle.two_track(p)
-    raise ScenarioError(f"model = {model!r}; expected single_track or two_track")
+    raise ScenarioError(f"model = {model!r}; expected single_track, single_track_linear or "
+                        f"two_track")
+
+
+def _symbolic_tyre(base, factors):
+    """The tyre with symbolic factors for CasADi evaluations; numeric evaluations (which a model
+    may make once at construction, e.g. the single-track's linear cornering stiffness on the
+    math backend) see the unchanged tyre, because a CasADi symbol has no numeric value."""
+    import tyre as _tyre
+    from tyre import backend
+    from scenarios.sweep import apply_factors
+    symbolic = apply_factors(base, factors)
+    if not factors:
+        return base
+
+    class SymbolicFactorTyre(_tyre.MF87Tyre):
+        def forces_unchecked(self, kappa, alpha, fz, gamma=0.0, bk=None):
+            numeric = bk is not None and bk is not backend.CASADI and not any(
+                backend.is_symbolic(v) for v in (kappa, alpha, fz, gamma))
+            chosen = base if numeric else symbolic
+            return chosen.forces_unchecked(kappa, alpha, fz, gamma, bk)
+
+    return SymbolicFactorTyre(symbolic.coefficients)
 
 
 def with_factor_symbols(p, quantities, symbols):
-    """Vehicle parameters p with tyres whose quantities are multiplied by symbols/arrays."""
-    from scenarios.sweep import apply_factors, axle_factors
+    """Vehicle parameters p with tyres whose quantities are multiplied by CasADi symbols."""
+    from scenarios.sweep import axle_factors
     front, rear = axle_factors({q: symbols[i] for i, q in enumerate(quantities)})
-    return p.with_tyres(front=apply_factors(p.tyre_front, front),
-                        rear=apply_factors(p.tyre_rear, rear))
+    return p.with_tyres(front=_symbolic_tyre(p.tyre_front, front),
+                        rear=_symbolic_tyre(p.tyre_rear, rear))
 
 
 class SteadyStateEquations:
@@ -90,6 +114,9 @@ class SteadyStateEquations:
         ca = _casadi()
         self.p, self.model_kind, self.speed_m_s = p, model, float(speed_m_s)
         self.quantities = tuple(quantities)
+        if model == "single_track_linear" and self.quantities:
+            raise ScenarioError("the linear single-track takes its cornering stiffness from the "
+                                "tyre numerically at construction: no tyre sensitivities")
         k = len(self.quantities)
         theta = ca.SX.sym("theta", max(k, 1))
         symbolic = with_factor_symbols(p, self.quantities, [theta[i] for i in range(k)])
@@ -117,6 +144,7 @@ class SteadyStateEquations:
         ga = ca.jacobian(g, a)
         gt = ca.jacobian(g, theta)
         self._g = ca.Function("g", [z, a, theta], [g, gz])
+        self._g_only = ca.Function("g_only", [z, a, theta], [g])
         # metrics at a root (module docstring)
         dz_da = -ca.solve(gz, ga)
         wheelbase = float(p.wheelbase_m)
@@ -165,6 +193,10 @@ class SteadyStateEquations:
         g, gz = self._mapped(self._g, m)(z, np.broadcast_to(a, (1, m)), theta)
         return np.asarray(g), self._blocks(gz, self.nz, m, self.nz)
 
+    def residual_only(self, z, a, theta):
+        m = z.shape[1]
+        return np.asarray(self._mapped(self._g_only, m)(z, np.broadcast_to(a, (1, m)), theta))
+
     def initial_guess(self, a, m: int) -> np.ndarray:
         """Straight running at the speed (the numeric model with the unchanged tyres), steered by
         the kinematic steer L a/V^2."""
@@ -181,9 +213,10 @@ class SteadyStateEquations:
         z[yaw] = np.asarray(a) / self.speed_m_s
         return z
 
-    def newton(self, z, a, theta, tolerance=1e-9, iterations=40):
-        """Solve g(z, a; theta) = 0 for every case (columns), damped Newton with backtracking.
-        Returns (z, converged (M,), sign of det g_z (M,))."""
+    def newton(self, z, a, theta, tolerance=1e-9, iterations=25):
+        """Solve g(z, a; theta) = 0 for every case (columns), damped Newton with backtracking
+        (the jacobian is evaluated at accepted points only). Returns (z, converged (M,), sign of
+        det g_z (M,))."""
         z = np.array(z, float)
         m = z.shape[1]
         g, J = self.residual(z, a, theta)
@@ -194,29 +227,32 @@ class SteadyStateEquations:
             if not active.any():
                 break
             with np.errstate(all="ignore"):
+                bad = ~np.all(np.isfinite(J.reshape(m, -1)), axis=1)
+                J_safe = np.where(bad[:, None, None], np.eye(self.nz), J)
                 try:
-                    step = np.linalg.solve(J, -g.T[..., None])[..., 0].T
+                    step = np.linalg.solve(J_safe, -g.T[..., None])[..., 0].T
                 except np.linalg.LinAlgError:
-                    step = np.stack([np.linalg.lstsq(J[i], -g[:, i], rcond=None)[0]
+                    step = np.stack([np.linalg.lstsq(J_safe[i], -g[:, i], rcond=None)[0]
                                      for i in range(m)], axis=1)
-            step[:, ~active] = 0.0
+            step[:, ~active | bad] = 0.0
             step[~np.isfinite(step)] = 0.0
             scale = np.ones(m)
-            accepted = ~active
-            for _ in range(12):
+            accepted = ~active | bad
+            for _ in range(10):
                 trial = z + scale * step
-                g_t, J_t = self.residual(trial, a, theta)
-                n_t = np.abs(g_t).max(axis=0)
+                n_t = np.abs(self.residual_only(trial, a, theta)).max(axis=0)
                 n_t[~np.isfinite(n_t)] = np.inf
                 better = ~accepted & ((n_t < (1 - 1e-4 * scale) * norm) | (n_t < tolerance))
                 z[:, better] = trial[:, better]
-                g[:, better], J[better], norm[better] = g_t[:, better], J_t[better], n_t[better]
+                norm[better] = n_t[better]
                 accepted |= better
                 if accepted.all():
                     break
                 scale = np.where(accepted, scale, 0.5 * scale)
-            if not accepted[active].any():
+            moved = accepted & active & ~bad
+            if not moved.any():
                 break
+            g, J = self.residual(z, a, theta)
         with np.errstate(all="ignore"):
             sign = np.sign(np.linalg.det(J))
         return z, norm <= tolerance * 10, sign
@@ -253,8 +289,8 @@ class SteadyStateEquations:
         k = max(len(self.quantities), 1)
         return np.asarray(h), self._blocks(dh, 3, m, k)
 
-    def maximum_lateral_acceleration(self, theta, a_start=1.0, a_step=0.5, a_limit=20.0,
-                                     refinements=16):
+    def maximum_lateral_acceleration(self, theta, a_start=1.0, a_step=1.0, a_limit=20.0,
+                                     refinements=10):
         """a_max per case: march the branch up in a (warm starts) until it fails, bisect the last
         step ``refinements`` times (the last converged level: a_max to a_step/2^refinements),
         then solve the fold system for the exact turning point and its derivative. Where the
@@ -309,7 +345,7 @@ class SteadyStateEquations:
                                   max(len(self.quantities), 1))[:, 0, :]
         a_max = np.where(fold_ok, y[-1], level)
         derivative = np.where(fold_ok[:, None], derivative, np.nan)
-        return a_max, derivative, ok & (level > a_start)
+        return a_max, derivative, ok & (level > a_start) & (level < a_limit)
 
 
 METRIC_NAMES = ("understeer_gradient_deg_per_g", "yaw_rate_gain_1_per_s",
@@ -414,7 +450,7 @@ def sensitivities(vehicle_name="midsize_sedan", model="single_track",
         p = p.with_tyres(front=front_tyre, rear=rear_tyre)
     quantities = tuple(quantities)
     factors = np.ones(len(quantities)) if factors is None else np.asarray(factors, float)
-    equations = SteadyStateEquations(p, model, quantities, speed_m_s)
+    equations = cached_equations(p, model, quantities, speed_m_s)
     values, derivatives, reason = evaluate(equations, factors.reshape(-1, 1),
                                            reference_lateral_acceleration_m_s2)
     if reason[0]:

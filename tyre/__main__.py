@@ -15,6 +15,7 @@ file that ``tyre.load`` reads. Bad input ends with a one-line reason on stderr a
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import sys
 
 from tyre.errors import TyreError
@@ -26,7 +27,7 @@ def _fit(args) -> int:
     if not args.out.lower().endswith(".toml"):
         raise TyreError(f"--out {args.out!r}: expected a .toml path")
     data = fit.read_csv(args.data, ignore=args.ignore)
-    name = args.name or args.out.rsplit("/", 1)[-1].rsplit(".", 1)[0]
+    name = args.name or Path(args.out).stem
     result = fit.fit_tyre(data, name=name,
                           shape_factors="paper" if args.shape_factors == "paper" else None,
                           loss=args.loss, missing_from=args.missing_from,

@@ -29,7 +29,7 @@ TRAIL_LIMIT_SLIP_ANGLE_RAD = 1e-6
 
 
 def _laws(characteristic, fz, gamma=0.0):
-    bk = _backend.select(fz, gamma, characteristic.a1)
+    bk = _backend.select(fz, gamma, mf87.backend_sample(characteristic))
     return mf87.load_laws(characteristic, fz, gamma, bk), bk
 
 
@@ -111,7 +111,7 @@ def longitudinal_friction_coefficient(c: MF87Coefficients, fz):
 
 def cornering_slope(c: MF87Coefficients, alpha, fz, gamma=0.0):
     """dFy0/dalpha [N/rad] at slip angle alpha [rad] (Fig. 9; against Fy0 it is Fig. 10)."""
-    bk = _backend.select(alpha, fz, gamma, c.side_force.a1)
+    bk = _backend.select(alpha, fz, gamma, mf87.backend_sample(c))
     fz_eval, factor = mf87._load_floor(fz, bk)
     B, C, D, E, Sh, _ = mf87.load_laws(c.side_force, fz_eval, gamma, bk)
     return factor * slope(alpha, B, C, D, E, Sh, bk)
@@ -126,7 +126,7 @@ def pneumatic_trail(c: MF87Coefficients, alpha, fz, gamma=0.0,
     With camber Fy0 and Mz0 do not vanish together: the trail is unbounded where Fy0 = 0 (no
     limit is substituted there).
     """
-    bk = _backend.select(alpha, fz, gamma, c.side_force.a1)
+    bk = _backend.select(alpha, fz, gamma, mf87.backend_sample(c))
     fy = mf87.fy0(c, alpha, fz, gamma, bk)
     mz = mf87.mz0(c, alpha, fz, gamma, bk)
     limit = -aligning_stiffness(c, fz, gamma) / cornering_stiffness(c, fz, gamma)
@@ -152,7 +152,7 @@ def normalized_basic_curves(c: MF87Coefficients, sigma_star, fz):
     of the same |sigma| (eq. 16): braking slip kappa = -sigma/(1+sigma) for Fx0, slip angle
     alpha = arctan(sigma) for Fy0. Both curves peak at sigma* = 1 (zero camber).
     """
-    bk = _backend.select(sigma_star, fz, c.side_force.a1)
+    bk = _backend.select(sigma_star, fz, mf87.backend_sample(c))
     sigma_xm, sigma_ym = mf87.peak_slips(c, fz, 0.0, bk)
     sigma_x = sigma_star * sigma_xm
     fx = -mf87.fx0(c, -sigma_x / (1.0 + sigma_x), fz, bk)

@@ -32,7 +32,7 @@ from tyre.coefficients import MF87Coefficients
 
 def forces(c: MF87Coefficients, kappa, alpha, fz, gamma=0.0, smoothing=0.0, bk=None):
     """(Fx [N], Fy [N], Mz [N m]) by the friction ellipse above; equal to pure slip at kappa = 0."""
-    bk = bk or _backend.select(kappa, alpha, fz, gamma, c.side_force.a1)
+    bk = bk or _backend.select(kappa, alpha, fz, gamma, mf87.backend_sample(c))
     fx = mf87.fx0(c, kappa, fz, bk)
     fy = mf87.fy0(c, alpha, fz, gamma, bk)
     mz = mf87.mz0(c, alpha, fz, gamma, bk)

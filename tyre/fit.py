@@ -132,6 +132,10 @@ class Measurements:
     fy_n: np.ndarray | None = None
     mz_nm: np.ndarray | None = None
     source: str = "<measurements>"
+    lines: tuple | None = field(default=None, repr=False)   # file line of each row, for messages
+
+    def _row(self, i: int) -> str:
+        return f"line {self.lines[i]}" if self.lines is not None else f"row {i}"
 
     def __post_init__(self):
         n = None
@@ -149,7 +153,7 @@ class Measurements:
                 raise TyreError(f"{self.source}: {name} has {array.size} values, expected {n}")
             bad = np.flatnonzero(~np.isfinite(array))
             if bad.size:
-                raise TyreError(f"{self.source}: {name} is not finite in row {bad[0]} "
+                raise TyreError(f"{self.source}: {name} is not finite in {self._row(bad[0])} "
                                 f"({bad.size} rows in all); remove or repair those rows")
             object.__setattr__(self, name, array)
         if not n:
@@ -172,8 +176,8 @@ class Measurements:
             i = int(np.flatnonzero(bad)[0])
             lo = "(" if open_low else "["
             hi = ")" if open_high else "]"
-            raise TyreError(f"{self.source}: {name} = {array[i]!r} {unit} in row {i} is out of "
-                            f"range; expected {lo}{low:g}, {high:g}{hi} {unit}")
+            raise TyreError(f"{self.source}: {name} = {float(array[i])!r} {unit} in {self._row(i)} "
+                            f"is out of range; expected {lo}{low:g}, {high:g}{hi} {unit}")
 
     def __len__(self):
         return self.fz_n.size
@@ -247,7 +251,7 @@ def read_csv(path, ignore=()) -> Measurements:
     return Measurements(alpha_rad=data.get("alpha_rad", zeros), kappa=data.get("kappa", zeros),
                         fz_n=data["fz_n"], gamma_rad=data.get("gamma_rad", zeros),
                         fx_n=data.get("fx_n"), fy_n=data.get("fy_n"), mz_nm=data.get("mz_nm"),
-                        source=str(path))
+                        source=str(path), lines=tuple(line for line, _ in rows[1:]))
 
 
 def write_csv(data: Measurements, path) -> Path:
@@ -564,6 +568,9 @@ def start_values(quantity: str, slip, measured) -> dict:
     else:
         D = sign * 0.5 * (float(g[u > 0].max()) + float(g[u < 0].max()))
         side = 1.0 if u.max() >= -u.min() else -1.0
+    if not (math.isfinite(D) and abs(D) > 0.0 and math.isfinite(stiffness)):
+        raise TyreError(f"{_SYMBOL[quantity]} curve: the values do not vary with the slip (peak "
+                        f"{D!r}); nothing to fit")
     on_side = side * u > 0
     i_m = int(np.flatnonzero(on_side)[np.argmax(g[on_side])])
     x_m = abs(u[i_m])
@@ -1212,6 +1219,12 @@ class TyreFit:
             held = [n for n in law.fixed if n not in law.parameters]
             if held:
                 lines.append(f"  held at 0: {', '.join(held)}")
+            slip_unit, to_display = (("%", 100.0) if quantity == "brake_force"
+                                     else ("deg", 1.0 / DEG))
+            lines.append("  zero-camber shifts removed from the data (not part of the tyre): " +
+                         "; ".join(f"{load / 1e3:.3g} kN: Sh {sh * to_display:+.3f} {slip_unit}, "
+                                   f"Sv {sv:+.4g} {_OUTPUT_UNIT[quantity]}"
+                                   for load, sh, sv in law.shifts))
             for q in law.curves:
                 lines.append(f"  {q.load_n / 1e3:6.2f} kN {q.camber_rad / DEG:6.2f} deg: RMS "
                              f"{q.rms:8.3g} {_OUTPUT_UNIT[quantity]:4} = "
@@ -1224,6 +1237,9 @@ class TyreFit:
                       + " of the peaks"]
             for name, value in c.parameters.items():
                 lines.append(f"  {name} = {value:.5g} +- {c.standard_errors[name]:.3g}")
+        v = self.coefficients.validity
+        lines += ["", f"Validity written to the file: load {v.load_min_n / 1e3:.3g}-"
+                      f"{v.load_max_n / 1e3:.3g} kN, camber up to {v.camber_max_rad / DEG:.3g} deg"]
         if self.notes:
             lines += ["", "Notes:"] + [f"  - {n}" for n in self.notes]
         if self.warnings:
@@ -1347,7 +1363,7 @@ def _coefficients_of(value) -> MF87Coefficients:
 
 
 # fixed legend corners (matplotlib's "best" is slow with many points): where the curves are not
-_LEGEND_PLACE = {"side_force": "lower right", "aligning_torque": "upper right",
+_LEGEND_PLACE = {"side_force": "lower right", "aligning_torque": "lower left",
                  "brake_force": "lower left"}
 
 
@@ -1359,15 +1375,15 @@ def plot(result: TyreFit, path):
     combined slip (Figs. 19-20) when the data have it. Writes a PNG and returns its path.
     """
     import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure   # no pyplot: leaves the user's backend and state alone
 
     quantities = [q for q in QUANTITIES if any(c.quantity == q for c in result.curves)]
     has_combined = result.combined is not None
     rows = len(quantities) + has_combined
-    fig, axes = plt.subplots(rows, 2, figsize=(13, 4.2 * rows), squeeze=False)
+    fig = Figure(figsize=(13, 4.2 * rows))
+    axes = fig.subplots(rows, 2, squeeze=False)
     loads = sorted({round(c.load_n, -1) for c in result.curves})
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colours = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     colour_of = {fz: colours[i % len(colours)] for i, fz in enumerate(loads)}
     styles = ["-", "--", ":", "-."]
     for row, quantity in enumerate(quantities):
@@ -1390,8 +1406,9 @@ def plot(result: TyreFit, path):
         ax.set_xlabel(xlabel)
         ax.set_ylabel(f"{symbol} [{unit}]")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, title="load, camber: RMS share of peak", title_fontsize=7,
-                  loc=_LEGEND_PLACE[quantity], ncol=2 if len(fits) > 6 else 1)
+        ax.legend(fontsize=6.5, title="load, camber: RMS share of peak", title_fontsize=6.5,
+                  loc=_LEGEND_PLACE[quantity], ncol=2 if len(fits) > 6 else 1,
+                  handlelength=1.5, columnspacing=0.8)
         ax = axes[row][1]
         law = result.laws.get(quantity)
         if law is None:
@@ -1414,8 +1431,9 @@ def plot(result: TyreFit, path):
         ax.set_xlabel(xlabel)
         ax.set_ylabel(f"{symbol} [{unit}]")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, title="load, camber: RMS share of peak", title_fontsize=7,
-                  loc=_LEGEND_PLACE[quantity], ncol=2 if len(fits) > 6 else 1)
+        ax.legend(fontsize=6.5, title="load, camber: RMS share of peak", title_fontsize=6.5,
+                  loc=_LEGEND_PLACE[quantity], ncol=2 if len(fits) > 6 else 1,
+                  handlelength=1.5, columnspacing=0.8)
     if has_combined:
         data = result.data
         rows_c = np.flatnonzero(_combined_rows(data))
@@ -1454,5 +1472,4 @@ def plot(result: TyreFit, path):
                         wspace=0.17, hspace=0.42)
     path = Path(path)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path

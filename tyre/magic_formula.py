@@ -22,9 +22,18 @@ def curve(x, B, C, D, E, Sh=None, Sv=None, bk=None):
     bk = bk or _backend.select(x, B, C, D, E, 0.0 if Sh is None else Sh,
                                0.0 if Sv is None else Sv)
     bx = B * x if Sh is None else B * (x + Sh)
-    half = bk.tan((0.5 * C) * bk.atan((1.0 - E) * bx + E * bk.atan(bx)))
-    y = (2.0 * D) * half / (1.0 + half * half)                  # = D sin(C arctan(B phi))
+    y = sin_arctan(C, (1.0 - E) * bx + E * bk.atan(bx), D, bk)   # D sin(C arctan(B phi))
     return y if Sv is None else y + Sv
+
+
+def sin_arctan(C, y, D=1.0, bk=None):
+    """D sin(C arctan(y)), the sine taken through its half-angle tangent (see :func:`curve`).
+
+    Also the form of the cornering-stiffness law, eq. (7): a3 sin(a4 arctan(a5 Fz)).
+    """
+    bk = bk or _backend.select(C, y, D)
+    half = bk.tan((0.5 * C) * bk.atan(y))
+    return (2.0 * D) * half / (1.0 + half * half)
 
 
 def slope(x, B, C, D, E, Sh=0.0, bk=None):

@@ -28,7 +28,9 @@ Treatments the paper leaves open, each stated once here:
   (23)-(24), direction and magnitude, at large slip with equal friction.
 * **Wheel lock and |alpha| -> 90 deg.** The normalized slip is formed as a ratio
   n/d with n = hypot(kappa cos(alpha)/sigma_xm, sin(alpha)/sigma_ym) and d = (1+kappa)cos(alpha),
-  so every quantity stays finite when d -> 0 (kappa = -1, or alpha = +-90 deg): sigma* -> inf, the
+  (both multiplied by 1 + tan^2(alpha/2) in the code, which changes no ratio and lets one tan
+  replace a cos and a sin), so every quantity stays finite when d -> 0 (kappa = -1, or
+  alpha = +-90 deg): sigma* -> inf, the
   basic curves are evaluated at their sliding end (kappa -> 1, alpha -> 90 deg) and the force
   points against the slip velocity.
 * **Camber in combined slip** (the paper's combined model is at zero camber). The camber
@@ -45,9 +47,31 @@ from typing import NamedTuple
 
 from tyre import backend as _backend
 from tyre.coefficients import SIN_ATAN, Characteristic, MF87Coefficients
-from tyre.magic_formula import curve, peak_argument
+from tyre.magic_formula import curve, peak_argument, sin_arctan
 
 FZ_FLOOR_N = 1.0  # below this load the forces are scaled linearly to zero (see module docstring)
+
+
+def backend_sample(coefficients):
+    """One value that stands for a coefficient set (or one characteristic) in backend.select.
+
+    The first coefficient that is not a plain number (a numpy array of a batch of tyres, a
+    CasADi symbol), else 0.0. Every field is looked at, since a variant may make any one of them
+    an array; the answer is kept on the (immutable) object.
+    """
+    cached = coefficients.__dict__.get("_backend_sample")
+    if cached is not None:
+        return cached[0]
+    if isinstance(coefficients, MF87Coefficients):
+        parts = (coefficients.side_force, coefficients.aligning_torque, coefficients.brake_force)
+        values = [backend_sample(part) for part in parts]
+        values += list(vars(coefficients.combined).values())
+    else:
+        values = [v for v in vars(coefficients).values() if not isinstance(v, str)]
+    sample = next((v for v in values if not (isinstance(v, (int, float))
+                                             and not isinstance(v, bool))), 0.0)
+    object.__setattr__(coefficients, "_backend_sample", (sample,))
+    return sample
 
 
 def load_laws(char: Characteristic, fz, gamma=0.0, bk=None):
@@ -55,11 +79,11 @@ def load_laws(char: Characteristic, fz, gamma=0.0, bk=None):
 
     Appendix; eqs. (6)-(13). B is per rad (Fy, Mz) or per unit slip ratio (Fx).
     """
-    bk = bk or _backend.select(fz, gamma, char.a1)
+    bk = bk or _backend.select(fz, gamma, backend_sample(char))
     C = char.C
     D = (char.a1 * fz + char.a2) * fz                                   # eq. (6)
     if char.stiffness_law == SIN_ATAN:                                  # a string, not a value
-        stiffness = char.a3 * bk.sin(char.a4 * bk.atan(char.a5 * fz))   # eq. (7)
+        stiffness = sin_arctan(char.a4, char.a5 * fz, char.a3, bk)      # eq. (7)
     else:
         stiffness = (char.a3 * fz + char.a4) * fz * bk.exp(-char.a5 * fz)  # eq. (8)
     abs_gamma = bk.abs(gamma)
@@ -87,7 +111,7 @@ def _signed_braking_slip(kappa, bk):
 
 def fx0(c: MF87Coefficients, kappa, fz, bk=None):
     """Pure-slip longitudinal force [N] at slip ratio kappa and load fz [N]. Appendix, brake force."""
-    bk = bk or _backend.select(kappa, fz, c.brake_force.a1)
+    bk = bk or _backend.select(kappa, fz, backend_sample(c))
     fz_eval, factor = _load_floor(fz, bk)
     B, C, D, E, _, _ = load_laws(c.brake_force, fz_eval, 0.0, bk)
     return factor * curve(_signed_braking_slip(kappa, bk), B, C, D, E, bk=bk)
@@ -95,7 +119,7 @@ def fx0(c: MF87Coefficients, kappa, fz, bk=None):
 
 def fy0(c: MF87Coefficients, alpha, fz, gamma=0.0, bk=None):
     """Pure-slip side force [N] at slip angle alpha [rad], load fz [N], camber gamma [rad]."""
-    bk = bk or _backend.select(alpha, fz, gamma, c.side_force.a1)
+    bk = bk or _backend.select(alpha, fz, gamma, backend_sample(c))
     fz_eval, factor = _load_floor(fz, bk)
     B, C, D, E, Sh, Sv = load_laws(c.side_force, fz_eval, gamma, bk)
     return factor * curve(alpha, B, C, D, E, Sh, Sv, bk)
@@ -103,7 +127,7 @@ def fy0(c: MF87Coefficients, alpha, fz, gamma=0.0, bk=None):
 
 def mz0(c: MF87Coefficients, alpha, fz, gamma=0.0, bk=None):
     """Pure-slip aligning torque [N m] at slip angle alpha [rad], load fz [N], camber gamma [rad]."""
-    bk = bk or _backend.select(alpha, fz, gamma, c.aligning_torque.a1)
+    bk = bk or _backend.select(alpha, fz, gamma, backend_sample(c))
     fz_eval, factor = _load_floor(fz, bk)
     B, C, D, E, Sh, Sv = load_laws(c.aligning_torque, fz_eval, gamma, bk)
     return factor * curve(alpha, B, C, D, E, Sh, Sv, bk)
@@ -116,7 +140,7 @@ def peak_slips(c: MF87Coefficients, fz, gamma=0.0, bk=None):
     kappa_m = u_x/B_x, sigma_xm = kappa_m/(1-kappa_m) (eq. 16 in braking); alpha_m = u_y/B_y,
     sigma_ym = tan(alpha_m).
     """
-    bk = bk or _backend.select(fz, gamma, c.side_force.a1)
+    bk = bk or _backend.select(fz, gamma, backend_sample(c))
     Bx, Cx, _, Ex, _, _ = load_laws(c.brake_force, fz, 0.0, bk)
     By, Cy, _, Ey, _, _ = load_laws(c.side_force, fz, gamma, bk)
     kappa_m = peak_argument(Cx, Ex, bk) / Bx
@@ -159,10 +183,7 @@ def combined_laws(c: MF87Coefficients, fz, gamma=0.0, bk=None) -> CombinedLaws:
     Evaluated once per load: with a scalar load and camber and plain-number coefficients this
     runs on Python floats, however many slips follow.
     """
-    bk = bk or _backend.select(fz, gamma, c.side_force.a1, c.side_force.a3, c.side_force.a8,
-                               c.brake_force.a1, c.brake_force.a3, c.brake_force.a8,
-                               c.aligning_torque.a1, c.aligning_torque.a3, c.aligning_torque.a8,
-                               c.side_force.C, c.brake_force.C, c.aligning_torque.C)
+    bk = bk or _backend.select(fz, gamma, backend_sample(c))
     fz_eval, factor = _load_floor(fz, bk)
     x = load_laws(c.brake_force, fz_eval, 0.0, bk)
     y = load_laws(c.side_force, fz_eval, gamma, bk)
@@ -179,26 +200,25 @@ def forces(c: MF87Coefficients, kappa, alpha, fz, gamma=0.0, bk=None, laws=None)
     Equals :func:`fx0`, :func:`fy0`, :func:`mz0` when alpha = 0 (at zero camber) or kappa = 0.
     ``laws`` (from :func:`combined_laws` at the same fz and gamma) skips the per-load part.
     """
-    bk = bk or _backend.select(kappa, alpha, fz, gamma, c.side_force.a1)
+    bk = bk or _backend.select(kappa, alpha, fz, gamma, backend_sample(c))
     L = laws if laws is not None else combined_laws(c, fz, gamma)
     Bx, Cx, Dx, Ex, _, _ = L.x
     By, Cy, Dy, Ey, Shy, Svy = L.y
     Bm, Cm, Dm, Em, Shm, Svm = L.m
     sigma_xm, sigma_ym = L.sigma_xm, L.sigma_ym
 
-    # normalized slip sigma* = n/d, eqs. (16), (19), scaled by (1+kappa) cos(alpha)
+    # normalized slip sigma* = n/d, eqs. (16), (19), with numerator and denominator scaled by
+    # (1+kappa) cos(alpha) (1 + tau^2), tau = tan(alpha/2): then cos(alpha)(1 + tau^2) = 1 - tau^2
+    # and sin(alpha)(1 + tau^2) = 2 tau, so one vectorised tan replaces numpy's (scalar-loop)
+    # cos and sin. Everything below depends on n and d only through their ratio or direction.
     alpha_y = alpha + Shy                      # camber horizontal shift acts as a slip angle
-    # cos and sin of alpha_y from the half-angle tangent (|alpha_y| < pi): one vectorised tan
-    # instead of numpy's scalar-loop cos and sin, equal to a few units in the last place
-    half = bk.tan(0.5 * alpha_y)
-    half2 = half * half
-    inverse = 1.0 / (1.0 + half2)
-    cos_a = (1.0 - half2) * inverse
-    nx = kappa * cos_a * (1.0 / sigma_xm)      # -sigma_x* (1+kappa) cos(alpha)
-    ny = half * inverse * (2.0 / sigma_ym)     # -sigma_y* (1+kappa) cos(alpha)
+    tau = bk.tan(0.5 * alpha_y)
+    cos_scaled = 1.0 - tau * tau               # cos(alpha_y) (1 + tau^2) >= 0 for |alpha_y| <= pi/2
+    nx = kappa * cos_scaled * (1.0 / sigma_xm)  # -sigma_x* times the scale
+    ny = tau * (2.0 / sigma_ym)                # -sigma_y* times the scale
     n2 = nx * nx + ny * ny
     n = bk.sqrt(n2)
-    d = (1.0 + kappa) * cos_a
+    d = (1.0 + kappa) * cos_scaled
     inverse_n = 1.0 / bk.fmax(n, _TINY)
     cx = nx * inverse_n                        # -sigma_x*/sigma*, the force's direction cosines
     cy = ny * inverse_n                        # -sigma_y*/sigma*

@@ -41,19 +41,21 @@ def _check_numeric(name: str, value, unit: str, low=-math.inf, high=math.inf):
     array = np.asarray(value)
     if array.dtype.kind not in "fiu":
         raise TyreError(f"{name} has dtype {array.dtype}; expected numbers in {unit}")
-    finite = np.isfinite(array)
-    if not finite.all():
-        bad = array[~finite].flat[0]
+    # two passes: min and max are finite exactly when every element is (NaN propagates)
+    lo, hi = array.min(initial=math.inf), array.max(initial=-math.inf)
+    if array.size and not (math.isfinite(lo) and math.isfinite(hi)):
+        bad = array[~np.isfinite(array)].flat[0]
         raise TyreError(f"{name} contains {bad!r}; expected finite values in {unit}")
     if low > -math.inf or high < math.inf:
-        lo, hi = array.min(initial=math.inf), array.max(initial=-math.inf)
         if lo < low or hi > high:
             bad = lo if lo < low else hi
             raise TyreError(f"{name} = {bad!r} {unit} is out of range; expected values in "
                             f"[{low:g}, {high:g}] {unit}")
 
 
-CHUNK_POINTS = 16384  # block size of large numpy evaluations (temporaries of ~128 kB each)
+# block size of large numpy evaluations: temporaries of 125 KiB, which stay in cache and below
+# glibc's 128 KiB threshold for serving an allocation by mmap (fresh pages on every allocation)
+CHUNK_POINTS = 16000
 
 
 def _in_chunks(function, kappa, alpha, fz, gamma, bk, allowed=True):
@@ -123,15 +125,21 @@ class MF87Tyre(Tyre):
 
     def fx0(self, kappa, fz):
         self._check(kappa=kappa, fz=fz)
-        return mf87.fx0(self.coefficients, kappa, fz)
+        c = self.coefficients
+        return _in_chunks(lambda k, a, f, g: (mf87.fx0(c, k, f),), kappa, 0.0, fz, 0.0, None,
+                          self._plain_coefficients)[0]
 
     def fy0(self, alpha, fz, gamma=0.0):
         self._check(alpha=alpha, fz=fz, gamma=gamma)
-        return mf87.fy0(self.coefficients, alpha, fz, gamma)
+        c = self.coefficients
+        return _in_chunks(lambda k, a, f, g: (mf87.fy0(c, a, f, g),), 0.0, alpha, fz, gamma, None,
+                          self._plain_coefficients)[0]
 
     def mz0(self, alpha, fz, gamma=0.0):
         self._check(alpha=alpha, fz=fz, gamma=gamma)
-        return mf87.mz0(self.coefficients, alpha, fz, gamma)
+        c = self.coefficients
+        return _in_chunks(lambda k, a, f, g: (mf87.mz0(c, a, f, g),), 0.0, alpha, fz, gamma, None,
+                          self._plain_coefficients)[0]
 
     def forces(self, kappa, alpha, fz, gamma=0.0):
         self._check(kappa=kappa, alpha=alpha, fz=fz, gamma=gamma)
@@ -145,11 +153,10 @@ class MF87Tyre(Tyre):
         results); with a scalar load and camber the per-load laws are evaluated once.
         """
         c = self.coefficients
-        if bk is not None and bk is not _backend.NUMPY:
+        if (bk is not None and bk is not _backend.NUMPY) or any(
+                _backend.is_symbolic(v) for v in (kappa, alpha, fz, gamma)):
             return mf87.forces(c, kappa, alpha, fz, gamma, bk)
         if np.ndim(fz) == 0 and np.ndim(gamma) == 0 and self._plain_coefficients:
-            if _backend.is_symbolic(fz) or _backend.is_symbolic(gamma):
-                return mf87.forces(c, kappa, alpha, fz, gamma, bk)
             laws = mf87.combined_laws(c, float(fz), float(gamma))
             return _in_chunks(lambda k, a, f, g: mf87.forces(c, k, a, f, g, bk, laws),
                               kappa, alpha, fz, gamma, bk)
@@ -159,16 +166,8 @@ class MF87Tyre(Tyre):
     @property
     def _plain_coefficients(self) -> bool:
         """True when every coefficient is a plain number (not a batch of tyres, not symbolic)."""
-        cached = self.__dict__.get("_plain")
-        if cached is None or cached[0] is not self.coefficients:
-            plain = all(isinstance(v, (int, float)) for ch in (
-                self.coefficients.side_force, self.coefficients.aligning_torque,
-                self.coefficients.brake_force) for v in vars(ch).values()
-                if not isinstance(v, str)) and all(
-                isinstance(v, (int, float)) for v in vars(self.coefficients.combined).values())
-            cached = (self.coefficients, plain)
-            self.__dict__["_plain"] = cached
-        return cached[1]
+        sample = mf87.backend_sample(self.coefficients)
+        return isinstance(sample, float) and sample == 0.0
 
     def replace(self, **changes) -> "MF87Tyre":
         """A copy with some fields of the coefficient set replaced."""
@@ -275,6 +274,9 @@ class MF87Tyre(Tyre):
 
     def save(self, path, units=None):
         """Write the coefficient file (the paper's units unless ``units`` says otherwise)."""
+        if not self._plain_coefficients:
+            raise TyreError(f"{self.name}: a batch of tyres (array or symbolic coefficients) "
+                            f"cannot be written to one coefficient file; save each tyre")
         return _coefficients.write(self.coefficients, path, units)
 
 

@@ -61,7 +61,6 @@ def _key(fz):
 def pure_slip(tyre, loads_n=LOADS_N, alpha_max_deg=15.0, kappa_range_percent=(-100.0, 50.0),
               gamma_deg=0.0):
     """Fy0 and Mz0 against slip angle, Fx0 against slip ratio at several loads (Figs. 6-8)."""
-    c = tyre.coefficients
     alpha_deg = np.linspace(-alpha_max_deg, alpha_max_deg, _POINTS)
     kappa_pct = np.linspace(kappa_range_percent[0], kappa_range_percent[1], _POINTS)
     gamma = gamma_deg * DEG

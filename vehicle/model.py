@@ -345,9 +345,11 @@ def stiffness_estimate(t, fz, bk):
     return bk.abs(bx * cx * dx), bk.abs(by * cy * dy)
 
 
-def derivative_at_zero(function, h=1e-5):
-    """Central difference (function(h) - function(-h)) / 2h: error O(h^2) for smooth functions."""
-    return (function(h) - function(-h)) / (2.0 * h)
+def derivative_at_zero(function, h=1e-4):
+    """df/dx at 0: central differences at h and h/2 with one Richardson step, error O(h^4)."""
+    coarse = (function(h) - function(-h)) / (2.0 * h)
+    fine = (function(0.5 * h) - function(-0.5 * h)) / h
+    return (4.0 * fine - coarse) / 3.0
 
 
 MATH_PI = math.pi

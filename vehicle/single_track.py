@@ -25,6 +25,10 @@ beyond the tyre's peak D is held at 0.999 D (the one non-smooth spot, documented
 cornering the delivered longitudinal force falls below the command and the side force is reduced,
 as the paper's combined model prescribes for a given slip ratio. Outputs report both.
 
+``aligning_torque`` (default: True for the nonlinear model, False for the linear one) adds the
+tyres' aligning torques to the yaw moment (the linear model: Mz = C_M alpha with the tyre pair's
+aligning stiffness C_M at zero slip).
+
 ``linear=True``: Fy = C_alpha alpha per axle with the cornering stiffness of the tyre pair
 (derivative at zero slip of the side force at the static axle load and static camber, central
 difference), small-angle kinematics alpha_f = delta - (vy + a r)/vx, alpha_r = -(vy - b r)/vx,
@@ -79,8 +83,9 @@ class SingleTrack(Model):
     input_names = ("steer_angle_rad", "longitudinal_force_n")
 
     def __init__(self, params, linear=False, low_speed_m_s=0.5, load_transfer=True,
-                 load_transfer_iterations=2):
+                 load_transfer_iterations=2, aligning_torque=None):
         super().__init__(params)
+        self.aligning_torque = (not linear) if aligning_torque is None else bool(aligning_torque)
         if not low_speed_m_s > 0.0:
             raise VehicleError(f"low_speed_m_s = {low_speed_m_s!r} m/s; expected > 0 m/s")
         if int(load_transfer_iterations) < 1:
@@ -95,17 +100,21 @@ class SingleTrack(Model):
         self._camber = (params.static_camber_front_rad, params.static_camber_rear_rad)
         self.cornering_stiffness_front_n_per_rad, self.cornering_stiffness_rear_n_per_rad = (
             self._axle_cornering_stiffness(0), self._axle_cornering_stiffness(1))
+        self.aligning_stiffness_front_n_m_per_rad, self.aligning_stiffness_rear_n_m_per_rad = (
+            self._axle_cornering_stiffness(0, 2), self._axle_cornering_stiffness(1, 2))
 
     # ------------------------------------------------------------------ tyre pair of an axle
-    def _axle_cornering_stiffness(self, axle):
-        """d(Fy of the axle's two tyres)/d(alpha) at alpha = 0, static load, static camber [N/rad]."""
+    def _axle_cornering_stiffness(self, axle, component=1):
+        """d(Fy of the axle's two tyres)/d(alpha) at alpha = 0, static load, static camber [N/rad]
+        (component=2: the aligning torque's slope, N m/rad)."""
         fz = self.params.static_wheel_loads_n[axle]
         t = self._tyre[axle]
         gamma = self._camber[axle]
         bk = _backend.NUMPY if self._array_tyres else _backend.MATH
 
         def side_force(alpha):
-            return (t(0.0, alpha, fz, gamma, bk)[1] + t(0.0, alpha, fz, -gamma, bk)[1])
+            return (t(0.0, alpha, fz, gamma, bk)[component]
+                    + t(0.0, alpha, fz, -gamma, bk)[component])
         return derivative_at_zero(side_force)
 
     def _axle_forces(self, axle, kappa, alpha, fz_axle, bk):
@@ -145,10 +154,14 @@ class SingleTrack(Model):
             alpha_r = -vy_rear / vx
             fy_f = self.cornering_stiffness_front_n_per_rad * alpha_f
             fy_r = self.cornering_stiffness_rear_n_per_rad * alpha_r
-            fx_f, fx_r, mz_f, mz_r = command_f, command_r, 0.0, 0.0
+            fx_f, fx_r = command_f, command_r
+            mz_f = self.aligning_stiffness_front_n_m_per_rad * alpha_f
+            mz_r = self.aligning_stiffness_rear_n_m_per_rad * alpha_r
+            if not self.aligning_torque:
+                mz_f, mz_r = 0.0 * vx, 0.0 * vx
             fx_body = force + drag + rolling
             fy_body = fy_f + fy_r
-            yaw_moment = a * fy_f - b * fy_r
+            yaw_moment = a * fy_f - b * fy_r + mz_f + mz_r
             load_f, load_r = static_f + 0.0 * vx, static_r + 0.0 * vx
             kappa_f = kappa_r = 0.0 * vx
             residual = 0.0 * vx
@@ -190,6 +203,8 @@ class SingleTrack(Model):
             load_f, load_r = loads[0] + 0.0 * vx, loads[1] + 0.0 * vx
             kappa_f, kappa_r = slips["kappa"]
             (fx_f, fy_f, mz_f), (fx_r, fy_r, mz_r) = ff, fr
+            if not self.aligning_torque:
+                mz_f, mz_r = 0.0 * vx, 0.0 * vx
             fx_body = fx_f * cos_d - fy_f * sin_d + fx_r + external
             fy_body = fx_f * sin_d + fy_f * cos_d + fy_r
             yaw_moment = a * (fx_f * sin_d + fy_f * cos_d) - b * fy_r + mz_f + mz_r
@@ -295,7 +310,7 @@ def single_track(params, linear=False, **options) -> SingleTrack:
     """The single-track model of a vehicle (VehicleParameters or a name/path for vehicle.load).
 
     options: low_speed_m_s (the slip regularisation width, default 0.5 m/s), load_transfer
-    (default True), load_transfer_iterations (default 2).
+    (default True), load_transfer_iterations (default 2), aligning_torque (default: not linear).
     """
     from vehicle.parameters import load
     return SingleTrack(load(params), linear=linear, **options)

@@ -63,8 +63,9 @@ class TwoTrack(Model):
                    "brake_torque_rl_n_m", "brake_torque_rr_n_m")
 
     def __init__(self, params, low_speed_m_s=0.5, brake_hold_speed_rad_s=0.05,
-                 load_transfer=True, load_transfer_iterations=2):
+                 load_transfer=True, load_transfer_iterations=2, aligning_torque=True):
         super().__init__(params)
+        self.aligning_torque = bool(aligning_torque)
         if not low_speed_m_s > 0.0:
             raise VehicleError(f"low_speed_m_s = {low_speed_m_s!r} m/s; expected > 0 m/s")
         if not brake_hold_speed_rad_s > 0.0:
@@ -163,7 +164,9 @@ class TwoTrack(Model):
         fx_body = sum(body_x) + external_x
         fy_body = sum(body_y)
         yaw_moment = sum(self.corner_x_m[i] * body_y[i] - self.corner_y_m[i] * body_x[i]
-                         + forces[i][2] for i in range(4))
+                         for i in range(4))
+        if self.aligning_torque:
+            yaw_moment = yaw_moment + sum(forces[i][2] for i in range(4))
         ax_body = fx_body / m
         ay_body = fy_body / m
         wb = self.brake_hold_speed_rad_s
@@ -339,7 +342,8 @@ def two_track(params, **options) -> TwoTrack:
 
     options: low_speed_m_s (slip regularisation width, default 0.5 m/s), brake_hold_speed_rad_s
     (brake friction regularisation, default 0.05 rad/s), load_transfer (default True),
-    load_transfer_iterations (default 2).
+    load_transfer_iterations (default 2), aligning_torque (default True: the tyres' aligning
+    torques act on the yaw moment).
     """
     from vehicle.parameters import load
     return TwoTrack(load(params), **options)

@@ -232,3 +232,42 @@ def test_scenario_cli_writes_files_and_metrics(tmp_path):
     assert metrics["manoeuvre_time_s"] > 6.15
     with pytest.raises(ScenarioError, match="solver"):
         scenarios.run("vd_ocp_1", settings={"solver": "snopt"})
+
+
+def test_optimal_braking_in_a_turn_respects_the_point_mass_bound():
+    """No car with friction coefficient mu brakes harder on a circle than the friction-circle
+    point mass (closed form in scenarios.ocp_braking); the single track, with its fixed 70 %
+    front brake balance, falls short of it but brakes much harder than coasting."""
+    from scenarios import ocp_braking
+
+    problem = ocp_braking.braking_problem(intervals=30)
+    result = ocp.solve(problem)
+    assert result.success, result.report()
+    vx = result.states["longitudinal_velocity_m_s"]
+    bound = ocp_braking.point_mass_bound(result.s_m, vx[0], 100.0, 1.0)
+    assert np.all(vx >= bound - 1e-6)
+    assert vx[-1] < 0.7 * vx[0]
+    assert np.abs(result.states["lateral_offset_m"]).max() <= 0.5 + 1e-6
+    # the steady state it starts from is one: r = vx / R and ay = vx^2 / R
+    steady = ocp_braking.steady_circle(vd_ocp_1.Parameters(), vx[0], 100.0)
+    assert steady["yaw_rate_rad_s"] == pytest.approx(vx[0] / 100.0)
+
+
+def test_vehicle_adapter_uses_the_project_equations():
+    """scenarios.ocp_vehicle calls vehicle.single_track's rhs: the body derivatives agree with
+    m.rhs at the same state, and the curvilinear kinematics with the benchmark's section 2."""
+    import vehicle
+    from scenarios import ocp_vehicle
+
+    m = vehicle.single_track(ocp_vehicle.vd_ocp_1_car())
+    cm = ocp_vehicle.curvilinear(m)
+    x = [22.0, 0.3, 0.4, 1.0, 0.05, 0.03]          # vx, vy, r, n, xi, delta
+    u = [0.2, -2000.0]
+    derivatives, ds = cm.time_derivatives(x, u, 0.04)
+    full = m.rhs(np.array([22.0, 0.3, 0.4, 0.0, 0.0, 0.0]), m.control(0.03, -2000.0))
+    np.testing.assert_allclose(derivatives[:3], full[:3], rtol=1e-12)
+    expected_ds = (22.0 * math.cos(0.05) - 0.3 * math.sin(0.05)) / (1.0 - 1.0 * 0.04)
+    assert ds == pytest.approx(expected_ds)
+    assert derivatives[3] == pytest.approx(22.0 * math.sin(0.05) + 0.3 * math.cos(0.05))
+    assert derivatives[4] == pytest.approx(0.4 - 0.04 * expected_ds)
+    assert derivatives[5] == 0.2

@@ -1,12 +1,10 @@
 """One definition, three backends: numpy, math floats and CasADi agree; CasADi's jacobian is right."""
 
-import math
 
 import casadi as ca
 import numpy as np
 import pytest
 
-import tyre
 from tyre import derived, ellipse, mf87
 from tyre.coefficients import DEG
 
@@ -81,3 +79,50 @@ def test_batch_of_tyres_broadcasts(paper_tyre):
         single = paper_tyre.variant(cornering_stiffness=float(f))
         np.testing.assert_allclose(fy[:, m], single.forces(-0.02, alpha[:, m], 4000.0)[1],
                                    rtol=1e-13)
+
+
+def test_block_evaluation_equals_one_call(paper_tyre):
+    """Tyre.forces evaluates large arrays in blocks (tyre.model.CHUNK_POINTS); same numbers."""
+    from tyre import model
+
+    rng = np.random.default_rng(3)
+    n = 3 * model.CHUNK_POINTS + 17
+    kappa, alpha = rng.uniform(-1.0, 1.0, n), rng.uniform(-1.5, 1.5, n)
+    fz = rng.uniform(0.0, 9000.0, n)
+    for load in (4000.0, fz):
+        blocks = paper_tyre.forces(kappa, alpha, load, 0.03)
+        whole = mf87.forces(paper_tyre.coefficients, kappa, alpha, load, 0.03)
+        for b, w in zip(blocks, whole):
+            np.testing.assert_allclose(b, w, rtol=1e-14, atol=1e-10)
+    e = paper_tyre.with_combination("ellipse")
+    for b, w in zip(e.forces(kappa, alpha, 4000.0), ellipse.forces(paper_tyre.coefficients, kappa,
+                                                                 alpha, 4000.0)):
+        np.testing.assert_allclose(b, w, rtol=1e-14, atol=1e-10)
+    # broadcasting shapes survive the blocks
+    out = paper_tyre.forces(np.zeros((300, 200)), np.full((300, 1), 0.05), 4000.0)
+    assert out[1].shape == (300, 200)
+    np.testing.assert_allclose(out[1], paper_tyre.fy0(0.05, 4000.0), rtol=1e-13)
+
+
+@pytest.mark.parametrize("factor", ["cornering_stiffness", "longitudinal_stiffness",
+                                    "aligning_stiffness", "peak", "aligning_torque_peak"])
+def test_batch_of_tyres_with_scalar_inputs(paper_tyre, factor):
+    """Any one coefficient field an array: every method returns (M,) with plain-number inputs
+    (the backend is chosen from all fields, not from one representative)."""
+    factors = np.array([0.9, 1.0, 1.1])
+    batch = paper_tyre.variant(**{factor: factors})
+    singles = [paper_tyre.variant(**{factor: float(f)}) for f in factors]
+    calls = [lambda t: t.forces(-0.05, 0.04, 4000.0, 0.01), lambda t: t.fy0(0.04, 4000.0),
+             lambda t: t.mz0(0.04, 4000.0), lambda t: t.fx0(-0.05, 4000.0),
+             lambda t: t.pneumatic_trail(0.04, 4000.0), lambda t: t.peak_slip_angle(4000.0),
+             lambda t: t.normalized_basic_curves(0.7, 4000.0),
+             lambda t: t.with_combination("ellipse").forces(-0.05, 0.04, 4000.0)]
+    def parts(result):
+        return result if isinstance(result, tuple) else (result,)
+
+    for call in calls:
+        got = np.array([np.broadcast_to(np.asarray(p, dtype=float), (3,))
+                        for p in parts(call(batch))])
+        for m, single in enumerate(singles):
+            expected = np.array([float(p) for p in parts(call(single))])
+            np.testing.assert_allclose(got[:, m], expected, rtol=1e-13)

@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 
-import tyre
 from tyre import derived, mf87
 from tyre.coefficients import DEG
 

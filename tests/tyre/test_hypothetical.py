@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import tyre
-from tyre import derived, mf87
+from tyre import mf87
 from tyre.coefficients import DEG
 from tyre.hypothetical import CharacteristicQuantities, typifying, variant
 

@@ -53,23 +53,29 @@ def test_linear_step_response_settles_to_the_closed_form(sedan_no_camber):
     p = sedan_no_camber
     m = vehicle.single_track(p, linear=True)
     x0, u0 = m.straight_running(20.0)
-    # hold the speed exactly: cancel the resistances (and the vy r term is small in 8 s)
-    x_ss, u_ss = m.steady_cornering(20.0, 0.02)
+    _, u_ss = m.steady_cornering(20.0, 0.02)
     result = vehicle.simulate(m, x0, 6.0, lambda t, x: u_ss, rtol=1e-10, atol=1e-10)
     assert result.success
-    r_final = result.states["yaw_rate_rad_s"][-1]
-    assert r_final == pytest.approx(x_ss[m.state_index("yaw_rate_rad_s")], rel=1e-6)
+    cf, cr = m.cornering_stiffness_front_n_per_rad, m.cornering_stiffness_rear_n_per_rad
+    speed = result.states["vx_m_s"][-1]          # the speed drifts a little in the transient
+    r_expected, vy_expected, _ = closed_form(p, cf, cr, speed, 0.02)
+    assert result.states["yaw_rate_rad_s"][-1] == pytest.approx(r_expected, rel=1e-5)
+    assert result.states["vy_m_s"][-1] == pytest.approx(vy_expected, rel=1e-5)
 
 
-def test_nonlinear_tends_to_linear_at_small_steer(sedan):
-    linear = vehicle.single_track(sedan, linear=True)
-    nonlinear = vehicle.single_track(sedan)
+@pytest.mark.parametrize("aligning_torque", [True, False])
+def test_nonlinear_tends_to_linear_at_small_steer(sedan, aligning_torque):
+    """The difference vanishes like steer^2. Resistances off: the drive force that holds the
+    speed would otherwise lower the front side force (eq. 27, B(1 - beta Fx)) by about 0.5 %."""
+    p = sedan.replace(drag_area_m2=0.0, rolling_resistance_coefficient=0.0)
+    linear = vehicle.single_track(p, linear=True, aligning_torque=aligning_torque)
+    nonlinear = vehicle.single_track(p, aligning_torque=aligning_torque)
     for steer in (0.002, 0.0005):
         xl, _ = linear.steady_cornering(25.0, steer)
         xn, _ = nonlinear.steady_cornering(25.0, steer)
         for name in ("yaw_rate_rad_s", "vy_m_s"):
             i = linear.state_index(name)
-            assert xn[i] == pytest.approx(xl[i], rel=20 * steer), name
+            assert abs(xn[i] / xl[i] - 1) < 300 * steer ** 2, name
     # and differs at large steer (the tyre saturates): the check above could fail
     xl, _ = linear.steady_cornering(25.0, 0.04)
     xn, _ = nonlinear.steady_cornering(25.0, 0.04)

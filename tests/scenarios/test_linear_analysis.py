@@ -1,0 +1,92 @@
+"""Linear handling analysis against the closed forms of the linear single-track."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+vehicle = pytest.importorskip("vehicle")
+
+from scenarios import linear_analysis as la  # noqa: E402
+
+OVERSTEER = {"rear.cornering_stiffness": 0.6}
+
+
+@pytest.fixture(scope="module")
+def sedan():
+    return vehicle.load("midsize_sedan")
+
+
+@pytest.mark.parametrize("factors", [None, OVERSTEER])
+@pytest.mark.parametrize("speed", [8.0, 22.0, 45.0])
+def test_eigenvalues_equal_roots_of_the_closed_form_polynomial(sedan, factors, speed):
+    m = la.model_with_factors(sedan, "single_track", factors, linear=True)
+    x0, u0 = m.straight_running(speed)
+    sys = vehicle.linearize(m, x0, u0, states=list(la.LATERAL_STATES),
+                            inputs=["steer_angle_rad"])
+    cf, cr = la.axle_cornering_stiffness(sedan, factors)
+    polynomial = la.closed_form_polynomial(sedan, cf, cr, x0[m.state_index("vx_m_s")])
+    np.testing.assert_allclose(np.poly(np.asarray(sys.A)), polynomial, rtol=1e-9)
+    # and the pair picked out of the full linearisation is the same
+    full = la.Linearizer(m)(x0, u0)
+    np.testing.assert_allclose(np.sort_complex(la.lateral_pair(full, sedan.wheelbase_m)),
+                               np.sort_complex(np.roots(polynomial)), rtol=1e-9)
+
+
+def test_critical_speed_equals_the_closed_form(sedan):
+    cf, cr = la.axle_cornering_stiffness(sedan, OVERSTEER)
+    closed = la.closed_form_critical_speed(sedan, cf, cr)
+    assert a_cf_exceeds_b_cr(sedan, cf, cr)
+    numeric = la.critical_speed(sedan, "single_track", OVERSTEER, linear=True)
+    assert numeric == pytest.approx(closed, rel=1e-9)
+    K = sedan.mass_kg * ((sedan.wheelbase_m - sedan.cg_to_front_axle_m) * cr
+                         - sedan.cg_to_front_axle_m * cf) / (sedan.wheelbase_m * cf * cr)
+    assert closed == pytest.approx(math.sqrt(-sedan.wheelbase_m / K), rel=1e-12)
+    # understeering tyres: stable at every speed, no critical speed
+    assert math.isnan(la.critical_speed(sedan, "single_track", None, linear=True))
+    assert math.isnan(la.closed_form_critical_speed(sedan, *la.axle_cornering_stiffness(sedan)))
+
+
+def a_cf_exceeds_b_cr(p, cf, cr):
+    return p.cg_to_front_axle_m * cf > (p.wheelbase_m - p.cg_to_front_axle_m) * cr
+
+
+def test_nonlinear_models_lose_stability_near_the_linear_critical_speed(sedan):
+    # same tyres, full models (load transfer, aligning torque, drive force): the boundary moves
+    # by the effective axle stiffness, not more than 20 %; below it every model is stable
+    cf, cr = la.axle_cornering_stiffness(sedan, OVERSTEER)
+    closed = la.closed_form_critical_speed(sedan, cf, cr)
+    for model in ("single_track", "two_track"):
+        v = la.critical_speed(sedan, model, OVERSTEER, points=8)
+        assert 0.8 * closed < v < 1.2 * closed, (model, v, closed)
+        assert la.largest_real_part(sedan, model, 0.5 * v, OVERSTEER) < 0
+
+
+def test_linearizer_equals_vehicle_linearize(sedan):
+    m = la.model_with_factors(sedan, "two_track")
+    x0, u0 = m.straight_running(27.0)
+    a = la.Linearizer(m)(x0, u0)
+    b = la.linear_system(m, x0, u0)
+    for name in "ABCD":
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("omega, zeta", [(3.0, 0.4), (2.0, 1.0), (5.0, 1.7)])
+def test_frequency_and_damping_of_a_known_pair(omega, zeta):
+    pair = np.roots([1.0, 2 * zeta * omega, omega ** 2])
+    w, z = la.frequency_and_damping(pair)
+    assert w == pytest.approx(omega, rel=1e-12) and z == pytest.approx(zeta, rel=1e-7)
+
+
+def test_bode_low_frequency_gain_is_the_steady_state_yaw_gain(sedan):
+    speed = 20.0
+    m = la.model_with_factors(sedan, "single_track", linear=True)
+    x0, u0 = m.straight_running(speed)
+    magnitude, phase = la.bode_data(la.Linearizer(m)(x0, u0), [1e-4])
+    cf, cr = la.axle_cornering_stiffness(sedan)
+    L, a = sedan.wheelbase_m, sedan.cg_to_front_axle_m
+    K = sedan.mass_kg / L * ((L - a) / cf - a / cr)
+    assert magnitude[0] == pytest.approx((speed / L) / (1 + K * speed ** 2 / L), rel=1e-6)
+    assert abs(phase[0]) < 0.01

@@ -1,0 +1,117 @@
+"""The registry's typed parameters, atomic output and the CLI end to end (subprocess)."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import scenarios
+from scenarios import registry
+from scenarios.errors import ScenarioError
+
+ROOT = Path(__file__).resolve().parents[2]
+GALLERY = ["steady_state_cornering", "step_steer", "braking_in_turn", "sine_with_dwell",
+           "frequency_response", "double_lane_change", "tyre_pure_slip", "tyre_slope_and_trail",
+           "tyre_basic_curves", "tyre_combined_slip"]
+
+
+def cli(*args, timeout=240):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, "-m", "scenarios", *args], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_every_gallery_scenario_is_registered():
+    assert set(GALLERY) <= set(registry.names())
+    for name in GALLERY:
+        entry = registry.get(name)
+        assert entry.description and "\n" not in entry.description
+
+
+def test_parameters_parse_and_reject_with_key_value_unit_and_range():
+    entry = registry.get("step_steer")
+    p = entry.resolve({"speed": "25", "model": "single_track"})
+    assert p.speed_m_s == 25.0 and p.model == "single_track"
+    with pytest.raises(ScenarioError, match=r"speed_m_s = '-5' m/s .*\[1, 90\] m/s"):
+        entry.resolve({"speed": "-5"})
+    with pytest.raises(ScenarioError, match=r"speed_m_s = 'fast'"):
+        entry.resolve({"speed_m_s": "fast"})
+    with pytest.raises(ScenarioError, match=r"model = 'three_track'.*single_track\|two_track"):
+        entry.resolve({"model": "three_track"})
+    with pytest.raises(ScenarioError, match=r"unknown parameter 'sped'"):
+        entry.resolve({"sped": "20"})
+    family = registry.get("braking_in_turn").resolve({"decelerations": "2, 4.5"})
+    assert family.decelerations_m_s2 == (2.0, 4.5)
+    with pytest.raises(ScenarioError, match="decelerations_m_s2"):
+        registry.get("braking_in_turn").resolve({"decelerations": "2,-1"})
+
+
+def test_outputs_are_written_whole_or_not_at_all(tmp_path):
+    class Broken:
+        def savefig(self, *args, **kwargs):
+            raise RuntimeError("disk full")
+
+    with pytest.raises(RuntimeError):
+        registry.write_outputs(tmp_path, "x", {"metrics": {}}, {"a": [1.0, 2.0]}, Broken())
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_list_and_errors_are_one_line():
+    listing = cli("list")
+    assert listing.returncode == 0
+    for name in GALLERY:
+        assert name in listing.stdout
+    for args, expected in ((("run", "step_steer", "--set", "speed=-5"), "speed_m_s"),
+                           (("run", "step_steer", "--set", "bogus=1"), "unknown parameter"),
+                           (("run", "no_such_scenario"), "unknown scenario"),
+                           (("run", "step_steer", "--vehicle", "no_such_car"), "no_such_car"),
+                           (("run", "step_steer", "--tyre", "no_such_tyre.toml"),
+                            "no_such_tyre")):
+        result = cli(*args)
+        assert result.returncode != 0, args
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1 and expected in lines[0], (args, result.stderr)
+        assert "Traceback" not in result.stderr
+
+
+def test_cli_runtime_input_errors(tmp_path):
+    result = cli("run", "steady_state_cornering", "--out", str(tmp_path), "--set",
+                 "radius=2", "--set", "model=single_track", "--set", "ramp_check=false")
+    assert result.returncode != 0
+    assert "wheelbase" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    result = cli("run", "step_steer", "--out", str(tmp_path), "--set", "lateral_acceleration=14",
+                 "--set", "model=single_track")
+    assert result.returncode != 0 and "not reachable" in result.stderr
+    assert list(tmp_path.iterdir()) == []          # nothing half-written
+
+
+def test_cli_run_end_to_end(tmp_path):
+    result = cli("run", "step_steer", "--out", str(tmp_path), "--set", "model=single_track",
+                 "--set", "duration=2.5", "--set", "sample_time=0.01", "--rear-tyre",
+                 "bakker1987")
+    assert result.returncode == 0, result.stderr
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["step_steer.csv", "step_steer.json", "step_steer.png"]
+    document = json.loads((tmp_path / "step_steer.json").read_text())
+    assert document["scenario"] == "step_steer"
+    assert document["package_version"]
+    assert document["inputs"]["parameters"]["model"] == "single_track"
+    assert document["inputs"]["rear_tyre"] == "bakker1987"
+    metrics = document["metrics"]
+    for key in ("yaw_rate_response_time_s", "yaw_rate_peak_response_time_s",
+                "yaw_rate_overshoot_ratio", "yaw_rate_gain_1_per_s",
+                "lateral_acceleration_response_time_s"):
+        assert key in metrics
+    assert 0.05 < metrics["yaw_rate_response_time_s"] < 1.0
+    header = (tmp_path / "step_steer.csv").read_text().splitlines()[0].split(",")
+    assert "time_s" in header and "yaw_rate_rad_s" in header
+    assert (tmp_path / "step_steer.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_sweep_is_delegated():
+    result = cli("sweep", "--help")
+    # scenarios.sweep (issue 5) answers itself; without it a one-line message
+    assert "Traceback" not in result.stderr

@@ -1,0 +1,85 @@
+"""Exact steady-state sensitivities (CasADi, implicit function theorem) against central differences
+of sweep results, and the steady-state metrics against the linear single-track's closed forms."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+vehicle = pytest.importorskip("vehicle")
+
+from scenarios import linear_analysis, sensitivity, sweep  # noqa: E402
+
+G0 = 9.80665
+H = 1e-3                     # relative step of the central differences
+QUANTITIES = ("front.cornering_stiffness", "rear.cornering_stiffness", "front.peak")
+
+
+def test_linear_single_track_metrics_equal_the_closed_forms():
+    # without drag and rolling resistance the steady state needs (almost) no drive force, and
+    # K = m/L (b/C_f - a/C_r), r/delta = (V/L)/(1 + K V^2/L) hold to O(delta^2)
+    p = vehicle.load("midsize_sedan").replace(drag_area_m2=0.0,
+                                              rolling_resistance_coefficient=0.0)
+    speed = 25.0
+    result = sensitivity.sensitivities(p, "single_track_linear", (), speed_m_s=speed,
+                                       reference_lateral_acceleration_m_s2=0.2)
+    cf, cr = linear_analysis.axle_cornering_stiffness(p)
+    L, a = p.wheelbase_m, p.cg_to_front_axle_m
+    K = p.mass_kg / L * ((L - a) / cf - a / cr)
+    assert result.metrics["understeer_gradient_deg_per_g"] == pytest.approx(
+        math.degrees(K) * G0, rel=2e-4)
+    assert result.metrics["yaw_rate_gain_1_per_s"] == pytest.approx(
+        (speed / L) / (1 + K * speed ** 2 / L), rel=2e-4)
+    assert result.metrics["characteristic_speed_m_s"] == pytest.approx(math.sqrt(L / K), rel=2e-4)
+    assert math.isnan(result.metrics["max_lateral_acceleration_m_s2"])  # linear: no limit
+
+
+@pytest.fixture(scope="module")
+def rear_drive_spec(tmp_path_factory):
+    """A rear-wheel-drive copy of the shipped sedan: its steady-state branch ends in a smooth
+    fold (a front-drive car's ends where the front tyres' drive-force command saturates)."""
+    folder = tmp_path_factory.mktemp("sensitivity")
+    source = Path(vehicle.__file__).parent / "data" / "midsize_sedan.toml"
+    text = source.read_text().replace('drive_layout = "front"', 'drive_layout = "rear"')
+    assert 'drive_layout = "rear"' in text
+    (folder / "rear_drive.toml").write_text(text)
+    return folder
+
+
+def test_exact_sensitivities_match_central_differences_of_a_sweep(rear_drive_spec):
+    folder = rear_drive_spec
+    spec = {"sweep": {"name": "fd", "scenario": "steady_state", "model": "single_track",
+                      "vehicle": "rear_drive.toml", "chunk_size": 64},
+            "settings": {"speed_m_s": 22.0, "reference_lateral_acceleration_m_s2": 1.0},
+            "parameter": [{"name": q, "values": [1.0 - H, 1.0, 1.0 + H]} for q in QUANTITIES]}
+    table = sweep.run(sweep.parse_spec(spec, "fd.toml", folder), folder / "out", workers=1,
+                      progress=False)
+    assert not table.failed().any(), table.columns["reason"]
+    p = vehicle.load(folder / "rear_drive.toml")
+    exact = sensitivity.sensitivities(p, "single_track", QUANTITIES, speed_m_s=22.0,
+                                      reference_lateral_acceleration_m_s2=1.0)
+    columns = table.columns
+    for j, quantity in enumerate(QUANTITIES):
+        others = np.all([columns[q] == 1.0 for q in QUANTITIES if q != quantity], axis=0)
+        up = others & (columns[quantity] == 1.0 + H)
+        down = others & (columns[quantity] == 1.0 - H)
+        for metric in sensitivity.METRIC_NAMES:
+            difference = (columns[metric][up][0] - columns[metric][down][0]) / (2 * H)
+            derivative = exact.derivatives[metric][j]
+            scale = max(abs(derivative), 1e-3 * abs(exact.metrics[metric]))
+            assert abs(derivative - difference) < 1e-3 * scale + 1e-7, (quantity, metric,
+                                                                        derivative, difference)
+    # the point itself is a row of the sweep
+    centre = np.all([columns[q] == 1.0 for q in QUANTITIES], axis=0)
+    for metric in sensitivity.METRIC_NAMES:
+        assert columns[metric][centre][0] == pytest.approx(exact.metrics[metric], rel=1e-9)
+    # normalised sensitivity = d ln metric / d ln factor
+    np.testing.assert_allclose(exact.normalised["understeer_gradient_deg_per_g"],
+                               exact.derivatives["understeer_gradient_deg_per_g"]
+                               / exact.metrics["understeer_gradient_deg_per_g"])
+    # physics signs: a stiffer front tyre lowers understeer, a stiffer rear raises it
+    assert exact.derivatives["understeer_gradient_deg_per_g"][0] < 0 < \
+        exact.derivatives["understeer_gradient_deg_per_g"][1]

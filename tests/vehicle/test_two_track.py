@@ -1,0 +1,166 @@
+"""Two-track model: reduction to the single track, symmetry, equilibria, energy, load transfer."""
+
+import math
+
+import numpy as np
+import pytest
+
+import vehicle
+from tests.vehicle.conftest import step_steer
+
+
+@pytest.fixture(scope="module")
+def equal_sides(sedan):
+    """Parallel steer, no camber, no resistances: the two-track's sides equal the bicycle's axle."""
+    return sedan.replace(ackermann_factor=0.0, static_camber_front_rad=0.0,
+                         static_camber_rear_rad=0.0, drag_area_m2=0.0,
+                         rolling_resistance_coefficient=0.0)
+
+
+@pytest.mark.parametrize("steer", [0.002, 0.01, 0.03])
+def test_without_load_transfer_and_equal_sides_reduces_to_the_single_track(equal_sides, steer):
+    single = vehicle.single_track(equal_sides, load_transfer=False)
+    double = vehicle.two_track(equal_sides, load_transfer=False)
+    xs, _ = single.steady_cornering(25.0, steer)
+    xt, _ = double.steady_cornering(25.0, steer)
+    for name in ("yaw_rate_rad_s", "vy_m_s"):
+        # the sides' different hub speeds (r t / 2 V) and wheel slips are second order
+        assert xt[double.state_index(name)] == pytest.approx(xs[single.state_index(name)],
+                                                             rel=2e-4 + 0.05 * steer ** 2)
+
+
+def test_step_steer_transient_reduces_to_the_single_track(equal_sides):
+    """In a transient the free wheels' spin inertia adds sum I_w y_i^2 / R^2 to the yaw inertia
+    (the inner and outer wheels change speed with the yaw rate); with that the bicycle agrees."""
+    p = equal_sides
+    extra = p.wheel_inertia_kg_m2 * (2 * (p.track_front_m / 2) ** 2
+                                     + 2 * (p.track_rear_m / 2) ** 2) / p.wheel_radius_m ** 2
+    single = vehicle.single_track(p.replace(yaw_inertia_kg_m2=p.yaw_inertia_kg_m2 + extra),
+                                  load_transfer=False)
+    double = vehicle.two_track(equal_sides, load_transfer=False)
+    xs, us = single.straight_running(20.0)
+    xt, ut = double.straight_running(20.0)
+    rs = vehicle.simulate(single, xs, 2.0, step_steer(single, 0.0, 0.01, 0.2), rtol=1e-9)
+    rt = vehicle.simulate(double, xt, 2.0, step_steer(double, 0.0, 0.01, 0.2), rtol=1e-9)
+    assert rs.success and rt.success
+    peak = np.max(np.abs(rs.states["yaw_rate_rad_s"]))
+    assert peak > 0.05
+    np.testing.assert_allclose(rt.states["yaw_rate_rad_s"], rs.states["yaw_rate_rad_s"],
+                               atol=1e-3 * peak)
+
+
+def test_mirror_symmetry(sedan):
+    m = vehicle.two_track(sedan)
+    x0, u0 = m.straight_running(25.0)
+    force = m.longitudinal_command(u0)
+    left = vehicle.simulate(m, x0, 1.5, step_steer(m, force, 0.04, 0.2), rtol=1e-9, atol=1e-9)
+    right = vehicle.simulate(m, x0, 1.5, step_steer(m, force, -0.04, 0.2), rtol=1e-9,
+                             atol=1e-9)
+    assert left.success and right.success
+    pairs = [("vx_m_s", "vx_m_s", 1), ("vy_m_s", "vy_m_s", -1),
+             ("yaw_rate_rad_s", "yaw_rate_rad_s", -1), ("x_m", "x_m", 1), ("y_m", "y_m", -1),
+             ("yaw_angle_rad", "yaw_angle_rad", -1),
+             ("wheel_speed_fl_rad_s", "wheel_speed_fr_rad_s", 1),
+             ("wheel_speed_rl_rad_s", "wheel_speed_rr_rad_s", 1)]
+    for a, b, sign in pairs:
+        np.testing.assert_allclose(right.states[b], sign * left.states[a], rtol=1e-6,
+                                   atol=1e-7)
+    np.testing.assert_allclose(right.outputs["wheel_load_fl_n"], left.outputs["wheel_load_fr_n"],
+                               rtol=1e-6)
+    # ISO 8855: the left turn has positive yaw rate and lateral acceleration, loads the right
+    assert left.states["yaw_rate_rad_s"][-1] > 0
+    assert left.outputs["lateral_acceleration_m_s2"][-1] > 3.0
+    assert left.outputs["wheel_load_fr_n"][-1] > left.outputs["wheel_load_fl_n"][-1] + 1000
+
+
+@pytest.mark.parametrize("name", ["midsize_sedan", "suv"])
+def test_straight_running_is_an_equilibrium(name):
+    p = vehicle.load(name)
+    for m in (vehicle.two_track(p), vehicle.single_track(p)):
+        x0, u0 = m.straight_running(27.0)
+        dx = m.rhs(x0, u0)
+        dynamic = [m.state_index(n) for n in m.dynamic_state_names]
+        assert np.max(np.abs(dx[dynamic])) < 1e-9
+        assert dx[m.state_index("x_m")] == pytest.approx(27.0)
+        assert m.longitudinal_command(u0) > 0          # the drive balances drag and rolling
+        result = vehicle.simulate(m, x0, 2.0, lambda t, x: u0, rtol=1e-10, atol=1e-10)
+        assert result.success
+        assert np.max(np.abs(result.final_state()[dynamic] - x0[dynamic])) < 1e-7
+
+
+def test_coasting_only_decelerates(sedan):
+    m = vehicle.two_track(sedan)
+    x0, _ = m.straight_running(30.0)
+    u = m.control(0.02, 0.0)                              # coasting through a gentle curve
+    result = vehicle.simulate(m, x0, 6.0, lambda t, x: u, rtol=1e-8)
+    assert result.success
+    speed = result.outputs["speed_m_s"]
+    assert np.all(np.diff(speed) < 0)
+    # kinetic energy of body and wheels never rises
+    p = sedan
+    wheels = sum(result.states[f"wheel_speed_{c}_rad_s"] ** 2 for c in ("fl", "fr", "rl", "rr"))
+    energy = (0.5 * p.mass_kg * speed ** 2
+              + 0.5 * p.yaw_inertia_kg_m2 * result.states["yaw_rate_rad_s"] ** 2
+              + 0.5 * p.wheel_inertia_kg_m2 * wheels)
+    assert np.all(np.diff(energy) < 0)
+
+
+def test_load_transfer_is_quasi_static_and_converges(sedan):
+    """Sum of loads = m g, moments balance (h m a = transfers x lever arms), and the fixed point
+    of the loads and accelerations is approached superlinearly with the iterations."""
+    residuals = []
+    for iterations in (1, 2, 3, 4):
+        m = vehicle.two_track(sedan, load_transfer_iterations=iterations)
+        x, u = m.steady_cornering(25.0, 0.04)
+        o = m.outputs(x, u)
+        residuals.append(o["load_transfer_residual_m_s2"])
+    loads = [o[f"wheel_load_{c}_n"] for c in ("fl", "fr", "rl", "rr")]
+    assert sum(loads) == pytest.approx(sedan.mass_kg * sedan.gravity_m_s2, rel=1e-12)
+    ay = o["lateral_acceleration_m_s2"]
+    ax = o["longitudinal_acceleration_m_s2"]
+    assert ay > 5.0
+    roll_moment = ((loads[1] - loads[0]) * sedan.track_front_m
+                   + (loads[3] - loads[2]) * sedan.track_rear_m) / 2
+    assert roll_moment == pytest.approx(sedan.mass_kg * ay * sedan.cg_height_m, rel=1e-4)
+    pitch_moment = (loads[0] + loads[1] - sum(sedan.static_axle_loads_n[:1])) * \
+        sedan.wheelbase_m
+    assert pitch_moment == pytest.approx(-sedan.mass_kg * ax * sedan.cg_height_m, abs=1.0)
+    assert residuals[0] < 0.1 and residuals[3] < 1e-4
+    assert residuals[1] < residuals[0] / 10 and residuals[2] < residuals[1] / 10
+
+
+def test_control_distributes_drive_and_brake(sedan):
+    m = vehicle.two_track(sedan)
+    R = sedan.wheel_radius_m
+    u = m.control(0.1, -6000.0)
+    brake = u[[m.input_index(f"brake_torque_{c}_n_m") for c in ("fl", "fr", "rl", "rr")]]
+    assert brake.sum() / R == pytest.approx(6000.0)
+    assert (brake[0] + brake[1]) / brake.sum() == pytest.approx(sedan.brake_front_fraction)
+    assert not np.any(u[[m.input_index(f"drive_torque_{c}_n_m") for c in ("fl", "rl")]])
+    u = m.control(0.1, 2000.0)
+    assert u[m.input_index("drive_torque_fl_n_m")] * 2 / R == pytest.approx(2000.0)  # FWD
+    assert u[m.input_index("drive_torque_rl_n_m")] == 0.0
+    assert m.longitudinal_command(u) == pytest.approx(2000.0)
+    batch = m.control(np.array([0.0, 0.1]), np.array([100.0, -100.0]))
+    assert batch.shape == (m.n_inputs, 2)
+
+
+def test_ackermann_geometry(sedan):
+    m = vehicle.two_track(sedan.replace(ackermann_factor=1.0))
+    import tyre.backend as bk
+    fl, fr, _, _ = m.wheel_steer_angles(0.3, 0.0, bk.MATH)
+    assert fl > 0.3 > fr > 0                             # left turn: the left wheel is inner
+    L, t = sedan.wheelbase_m, sedan.track_front_m
+    assert 1 / math.tan(fr) - 1 / math.tan(fl) == pytest.approx(t / L, rel=1e-12)
+    parallel = vehicle.two_track(sedan.replace(ackermann_factor=0.0))
+    assert parallel.wheel_steer_angles(0.3, 0.0, bk.MATH)[:2] == pytest.approx((0.3, 0.3))
+
+
+def test_symmetric_static_camber_gives_no_side_force_in_straight_running(sedan):
+    m = vehicle.two_track(sedan)
+    x0, u0 = m.straight_running(20.0)
+    o = m.outputs(x0, u0)
+    assert abs(o["tyre_force_y_fl_n"]) > 20.0               # each tyre has camber force...
+    assert o["tyre_force_y_fl_n"] < 0 < o["tyre_force_y_fr_n"]   # negative camber: inwards
+    assert o["tyre_force_y_front_n"] == pytest.approx(0.0, abs=1e-9)   # ...which cancel
+    assert abs(m.rhs(x0, u0)[m.state_index("yaw_rate_rad_s")]) < 1e-12
