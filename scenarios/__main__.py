@@ -35,7 +35,8 @@ def _parser():
     for option, text in (("--vehicle", "vehicle: shipped name or TOML path"),
                          ("--tyre", "tyre on both axles: shipped name or file path"),
                          ("--front-tyre", "front tyre (overrides --tyre)"),
-                         ("--rear-tyre", "rear tyre (overrides --tyre)")):
+                         ("--rear-tyre", "rear tyre (overrides --tyre); NAME@factor=value,... "
+                          "is a variant, e.g. bakker1987@cornering_stiffness=1.15")):
         run.add_argument(option, help=text)
     run.add_argument("--out", default=".", help="output directory (default: current directory)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",

@@ -167,7 +167,8 @@ def member_metrics(columns, onset, state, circle, standard_times, status):
               Parameter("steady_before_s", 0.5, "s", "steady circling before brake onset",
                         0.1, 5.0),
               Parameter("duration_s", 2.0, "s", "record after brake onset", 1.05, 10.0),
-              Parameter("sample_time_s", 0.005, "s", "output sample interval", 0.0005, 0.05),
+              Parameter("sample_time_s", 0.01, "s", "output sample interval (and largest "
+                        "integration step)", 0.0005, 0.05),
               Parameter("turn_direction", "left", "-", "direction of the turn",
                         choices=("left", "right")),
               MODEL, LAWS))

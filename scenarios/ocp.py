@@ -288,6 +288,7 @@ class SolverOptions:
     print_level: int = 0
     detect_simple_bounds: bool = True
     expand: bool = True
+    jit: bool = False
     extra: Mapping[str, object] = field(default_factory=dict)
 
     def __post_init__(self):
@@ -632,22 +633,23 @@ def build(problem: Problem, options: SolverOptions = SolverOptions()) -> Built:
 
 
 def _nlpsol(nlp, options: SolverOptions, equality):
+    common = {"expand": options.expand, "print_time": False, "error_on_fail": False}
+    if options.jit:
+        common.update({"jit": True, "compiler": "shell",
+                       "jit_options": {"flags": ["-O1"], "verbose": False}})
     if options.solver == "ipopt":
         plugin = {"tol": options.tolerance, "max_iter": options.max_iterations,
                   "print_level": options.print_level, "sb": "yes",
                   "linear_solver": options.linear_solver}
         plugin.update(options.extra)
-        return ca.nlpsol("ocp", "ipopt", nlp, {"expand": options.expand, "print_time": False,
-                                               "ipopt": plugin, "error_on_fail": False,
+        return ca.nlpsol("ocp", "ipopt", nlp, {**common, "ipopt": plugin,
                                                "detect_simple_bounds": options.detect_simple_bounds})
     plugin = {"tol": options.tolerance, "max_iter": options.max_iterations,
               "print_level": options.print_level}
     plugin.update(options.extra)
-    return ca.nlpsol("ocp", "fatrop", nlp, {"expand": options.expand, "print_time": False,
-                                            "structure_detection": "auto",
+    return ca.nlpsol("ocp", "fatrop", nlp, {**common, "structure_detection": "auto",
                                             "equality": [bool(e) for e in equality],
-                                            "fatrop": plugin, "error_on_fail": False,
-                                            "debug": False})
+                                            "fatrop": plugin, "debug": False})
 
 
 def solve(problem: Problem | Built, options: SolverOptions = SolverOptions()) -> OCPResult:
@@ -761,4 +763,42 @@ def with_guess(problem: Problem, result: OCPResult) -> Problem:
              if k in problem.model.state_names or k in problem.model.control_names}
     if len(result.s_m) != problem.intervals + 1:
         raise OCPError("with_guess: the previous result has a different N")
+    return replace(problem, initial_guess=guess)
+
+
+def simulated_guess(problem: Problem, controller, x0=None, rtol=1e-8, atol=1e-8) -> Problem:
+    """The problem with an initial guess from a forward simulation in s.
+
+    controller(s, x, curvature) -> u (a sequence of the model's controls, numbers) is integrated
+    with the model's numeric spatial right-hand side (scipy DOP853); the guess takes the states
+    at the mesh points and the controls at the interval starts. x0 defaults to the problem's
+    initial state (free states start at their constant guess)."""
+    from scipy.integrate import solve_ivp
+
+    model = problem.model
+    mesh, curvature = problem.road.mesh(problem.intervals)
+    if x0 is None:
+        x0 = [problem.initial_state.get(n, float(np.ravel(problem.initial_guess.get(n, 0.0))[0]))
+              for n in model.state_names]
+    x = np.asarray(x0, float)
+    states, controls = [x.copy()], []
+    for k in range(problem.intervals):
+        kap = float(curvature[k])
+        controls.append([float(v) for v in controller(mesh[k], x, kap)])
+
+        def fun(s, z, kap=kap):
+            u = [float(v) for v in controller(s, z, kap)]
+            dxds, _ = model.spatial_derivatives([float(v) for v in z], u, kap)
+            return dxds
+
+        sol = solve_ivp(fun, (mesh[k], mesh[k + 1]), x, method="DOP853", rtol=rtol, atol=atol)
+        if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
+            raise OCPError(f"simulated guess: the simulation failed at s = {mesh[k]:.3f} m "
+                           f"({sol.message}); try a gentler controller")
+        x = sol.y[:, -1]
+        states.append(x.copy())
+    states = np.array(states).T
+    controls = np.array(controls).T
+    guess = {n: states[i] for i, n in enumerate(model.state_names)}
+    guess.update({n: controls[i] for i, n in enumerate(model.control_names)})
     return replace(problem, initial_guess=guess)

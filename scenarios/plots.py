@@ -45,7 +45,7 @@ def handling_diagram(radius, speed, ramp, title, radius_m, speed_m_s, wheelbase_
             label="Ackermann steer L a_y / V^2")
     if ramp is not None:
         ax.plot(ramp["lateral_acceleration_m_s2"], ramp["steer_angle_rad"] * DEG, "k--", lw=1,
-                label="slow steer ramp simulation")
+                label="slow steer ramp simulation (0.1 deg/s)")
     ax.set_xlabel("lateral acceleration a_y [m/s^2]")
     ax.set_ylabel("road-wheel steer angle [deg]")
     ax.set_title("Steer angle")

@@ -230,7 +230,8 @@ def get(name: str) -> Scenario:
 class Setup:
     """The vehicle and tyres chosen on the command line (names or file paths; None = default).
 
-    ``tyre`` applies to both axles; ``front_tyre``/``rear_tyre`` override it per axle. Vehicle
+    ``tyre`` applies to both axles; ``front_tyre``/``rear_tyre`` override it per axle; a tyre
+    ``NAME@cornering_stiffness=1.15,peak=0.9`` is a hypothetical variant of NAME. Vehicle
     scenarios call :meth:`parameters` and :meth:`model`; tyre scenarios call :meth:`tyre_object`.
     Tyre objects (tyre.Tyre) are accepted in place of names, for scripts.
     """
@@ -256,12 +257,10 @@ class Setup:
         return vehicle_access.build_model(self.parameters(combination), kind)
 
     def tyre_object(self, which: str = "front"):
-        import tyre as _tyre
+        from scenarios import vehicle_access
         front, rear = self.axle_tyres()
         chosen = front if which == "front" else rear
-        if chosen is None:
-            chosen = "bakker1987"
-        return chosen if isinstance(chosen, _tyre.Tyre) else _tyre.load(chosen)
+        return vehicle_access.tyre_object("bakker1987" if chosen is None else chosen)
 
     def describe(self) -> dict:
         """Names of the vehicle and tyres (the tyres actually fitted once parameters were built)."""

@@ -141,13 +141,26 @@ class SteadyStateEquations:
         ay = out["lateral_acceleration_m_s2"]
         g = ca.vertcat(*[dx[i] for i in self.dynamic], speed - self.speed_m_s, ay - a)
         gz = ca.jacobian(g, z)
-        ga = ca.jacobian(g, a)
-        gt = ca.jacobian(g, theta)
         self._g = ca.Function("g", [z, a, theta], [g, gz])
         self._g_only = ca.Function("g_only", [z, a, theta], [g])
+        self._symbols = dict(z=z, a=a, theta=theta, g=g, gz=gz, out=out)
+        self._built = False
+        self._maps = {}
+
+    def _build_metrics(self):
+        """The metric, derivative and fold Functions (built on first use: a step steer needs
+        only g)."""
+        if self._built:
+            return
+        ca = _casadi()
+        z, a, theta = self._symbols["z"], self._symbols["a"], self._symbols["theta"]
+        g, gz, out = self._symbols["g"], self._symbols["gz"], self._symbols["out"]
+        nz = self.nz
+        ga = ca.jacobian(g, a)
+        gt = ca.jacobian(g, theta)
         # metrics at a root (module docstring)
         dz_da = -ca.solve(gz, ga)
-        wheelbase = float(p.wheelbase_m)
+        wheelbase = float(self.p.wheelbase_m)
         yaw = out["yaw_rate_rad_s"]
         sideslip = out["sideslip_angle_rad"]
         understeer = dz_da[self.steer_index] - wheelbase / self.speed_m_s ** 2
@@ -167,7 +180,7 @@ class SteadyStateEquations:
         self._fold = ca.Function("fold", [y, theta, c], [G, Gy])
         self._fold_derivative = ca.Function("fold_derivative", [y, theta, c],
                                             [-ca.solve(Gy, Gt)[2 * nz, :]])
-        self._maps = {}
+        self._built = True
 
     # ------------------------------------------------------------------ batched evaluation
     def _mapped(self, function, m: int):
@@ -285,6 +298,7 @@ class SteadyStateEquations:
         """(understeer gradient [rad/(m/s^2)], yaw-rate gain [1/s], sideslip gradient
         [rad/(m/s^2)]) per case, and their derivatives (M, 3, k) with respect to theta."""
         m = z.shape[1]
+        self._build_metrics()
         h, dh = self._mapped(self._metrics, m)(z, np.broadcast_to(a, (1, m)), theta)
         k = max(len(self.quantities), 1)
         return np.asarray(h), self._blocks(dh, 3, m, k)
@@ -298,6 +312,7 @@ class SteadyStateEquations:
         bisected level is a_max and its derivative is NaN. Returns (a_max, d a_max/d theta
         (M, k), ok)."""
         m = theta.shape[1]
+        self._build_metrics()
         z, ok, _ = self.solve(a_start, theta)
         sign0 = self.newton(z, a_start, theta)[2]
         level = np.full(m, float(a_start))

@@ -2,6 +2,9 @@
 with rising steer, solved directly as steady states of the model (see
 :mod:`scenarios.steady_state_solver`), cross-checked by a slow steer-ramp simulation.
 
+The cross-check: two slow steer ramps at constant speed (rates rho and 2 rho); their steer at
+equal a_y, extrapolated to rate 0, against the constant-speed steady states.
+
 Definitions (ISO 4138:2021; Pacejka, Tyre and Vehicle Dynamics, 3rd ed., sect. 1.3):
   * understeer gradient K = d(delta - L/R)/d(a_y) with R = V/r the path radius (at constant
     radius L/R is constant; at constant speed L/R = L r/V); road-wheel steer angle; reported in
@@ -107,25 +110,37 @@ def steady_state_cornering(setup, p):
     }
     ramp_columns = None
     if p.ramp_check:
+        # two ramps, rate rho and 2 rho: a ramp lags its steady states by about rate x a time
+        # constant; 2 delta(rho) - delta(2 rho) at the same a_y removes that first-order lag
         ay_s = speed["lateral_acceleration_m_s2"]
         ay_top = 0.9 * ay_s.max()
-        steer_top = float(np.interp(ay_top, ay_s, speed["steer_angle_rad"]))
-        result = ramp_simulation(m, solver, p.speed_m_s, steer_top, p.ramp_rate_deg_s / DEG)
-        out = result.outputs
-        ramp_columns = {"steer_angle_rad": np.asarray(out["steer_angle_rad"]),
-                        "lateral_acceleration_m_s2": np.asarray(out["lateral_acceleration_m_s2"]),
-                        "time_s": result.t}
-        ay_ramp = ramp_columns["lateral_acceleration_m_s2"]
-        use = (ay_ramp >= 1.0) & (ay_ramp <= ay_top)
-        if use.sum() < 5:
-            raise ScenarioError("the ramp simulation reached too little lateral acceleration "
-                                "for a cross-check")
-        steady = np.interp(ay_ramp[use], ay_s, speed["steer_angle_rad"])
-        difference = (ramp_columns["steer_angle_rad"][use] - steady) * DEG
-        metrics["ramp_check_max_steer_difference_deg"] = float(np.max(np.abs(difference)))
+        steer_top = float(np.interp(ay_top, ay_s, speed["steer_angle_rad"])) * 1.05
+        grid = np.linspace(1.0, 0.95 * ay_top, 40)
+        at = {}
+        for factor in (1.0, 2.0):
+            result = ramp_simulation(m, solver, p.speed_m_s, steer_top,
+                                     factor * p.ramp_rate_deg_s / DEG)
+            out = result.outputs
+            ay_ramp = np.asarray(out["lateral_acceleration_m_s2"])
+            steer_ramp = np.asarray(out["steer_angle_rad"])
+            rising = (ay_ramp > 0.5) & (np.arange(ay_ramp.size) <= np.argmax(ay_ramp))
+            if rising.sum() < 5 or ay_ramp[rising].max() < grid[-1]:
+                raise ScenarioError("the ramp simulation reached too little lateral "
+                                    "acceleration for a cross-check")
+            at[factor] = np.interp(grid, ay_ramp[rising], steer_ramp[rising])
+            if factor == 1.0:
+                ramp_columns = {"steer_angle_rad": steer_ramp,
+                                "lateral_acceleration_m_s2": ay_ramp, "time_s": result.t}
+        steady = np.interp(grid, ay_s, speed["steer_angle_rad"])
+        extrapolated = 2 * at[1.0] - at[2.0]
+        metrics["ramp_check_max_steer_difference_deg"] = float(
+            np.max(np.abs(at[1.0] - steady)) * DEG)
         metrics["ramp_check_max_relative_steer_difference_ratio"] = float(
-            np.max(np.abs(difference) / (steady * DEG)))
-        metrics["ramp_check_up_to_lateral_acceleration_m_s2"] = float(ay_top)
+            np.max(np.abs(at[1.0] / steady - 1)))
+        metrics["ramp_check_extrapolated_max_relative_steer_difference_ratio"] = float(
+            np.max(np.abs(extrapolated / steady - 1)))
+        metrics["ramp_check_lateral_acceleration_range_m_s2"] = [float(grid[0]),
+                                                                 float(grid[-1])]
     columns = {}
     keys = ("speed_m_s", "lateral_acceleration_m_s2", "steer_angle_rad", "sideslip_angle_rad",
             "yaw_rate_rad_s", "slip_angle_front_rad", "slip_angle_rear_rad",

@@ -14,8 +14,8 @@ Spec format (TOML; every key is checked, an unknown key is a one-line error nami
     scenario = "step_steer"           # step_steer | steady_state | "package.module:function"
     model = "two_track"               # single_track | two_track
     vehicle = "midsize_sedan"         # shipped vehicle name or a .toml path (relative to the spec)
-    front_tyre = "bakker1987"         # shipped tyre name or a coefficient file path
-    rear_tyre = "bakker1987"
+    front_tyre = "bakker1987"         # shipped tyre name or a coefficient file path; "vehicle"
+    rear_tyre = "bakker1987"          #  (the default) keeps the vehicle file's own tyres
     design = "grid"                   # grid (every combination) | latin_hypercube
     samples = 100                     # latin_hypercube only: number of cases
     seed = 0                          # latin_hypercube only: scipy.stats.qmc seed
@@ -74,6 +74,7 @@ from typing import Any, Callable
 import numpy as np
 
 from scenarios.errors import ScenarioError
+from scenarios.registry import Parameter, ScenarioResult, scenario
 
 __all__ = ["SweepSpec", "SweepParameter", "SweepTable", "load_spec", "parse_spec", "design",
            "run", "main", "evaluate_chunk", "read_table", "plot", "Progress",
@@ -108,7 +109,7 @@ class StepSteerSettings:
     steer_start_s: float = 0.2
     ramp_duration_s: float = 0.1               # ISO 7401: as fast as possible (0.15 s at the wheel)
     duration_s: float = 5.0
-    time_step_s: float = 0.0                   # 0: the batch integrator's default step
+    time_step_s: float = 0.0                   # 0: DEFAULT_TIME_STEP_S (5 ms)
 
 
 @dataclass(frozen=True)
@@ -382,8 +383,8 @@ def parse_spec(data: dict, where: str = "<dict>", base: Path | None = None) -> S
         scenario=scenario,
         model=_string(sweep, "model", where, "sweep.", "two_track", MODELS),
         vehicle=_resolve_path(_string(sweep, "vehicle", where, "sweep.", "midsize_sedan"), base),
-        front_tyre=_resolve_path(_string(sweep, "front_tyre", where, "sweep.", "bakker1987"), base),
-        rear_tyre=_resolve_path(_string(sweep, "rear_tyre", where, "sweep.", "bakker1987"), base),
+        front_tyre=_resolve_path(_string(sweep, "front_tyre", where, "sweep.", "vehicle"), base),
+        rear_tyre=_resolve_path(_string(sweep, "rear_tyre", where, "sweep.", "vehicle"), base),
         design=design_name,
         samples=samples,
         seed=_integer(sweep, "seed", where, "sweep.", 0, 0, 2**63 - 1),
@@ -926,8 +927,10 @@ def vehicle_changes(inputs: dict) -> dict:
 def base_parameters(spec: SweepSpec):
     """vehicle.VehicleParameters of the spec with its tyres (no swept changes)."""
     import vehicle
+    own = lambda name: None if name == "vehicle" else name  # noqa: E731
     try:
-        return vehicle.load(spec.vehicle).with_tyres(front=spec.front_tyre, rear=spec.rear_tyre)
+        return vehicle.load(spec.vehicle).with_tyres(front=own(spec.front_tyre),
+                                                     rear=own(spec.rear_tyre))
     except Exception as error:  # noqa: BLE001 - a VehicleError or TyreError: bad spec input
         raise ScenarioError(f"{spec.source}: {_reason(error)}") from None
 
@@ -974,6 +977,20 @@ def grouped(function):
 
 # --------------------------------------------------------------------------------------------
 # Built-in scenarios (vehicle batch evaluation)
+
+DEFAULT_TIME_STEP_S = 0.005   # the step steer's batch step (benchmarks/bench_sweep.py: accuracy)
+OUTPUT_INTERVAL_S = 0.01      # time histories kept for the metrics (interpolated)
+
+
+def lateral_acceleration(t, states) -> np.ndarray:
+    """a_y = dv_y/dt + v_x r [m/s^2] (body axes) from saved states (N, M): dv_y/dt by second-order
+    differences (numpy.gradient). Equal to the models' lateral_acceleration_m_s2 output (the
+    same kinematic identity) without evaluating every output at every saved sample, which would
+    cost a quarter of the integration and gigabytes at M = 10 000."""
+    vy = np.asarray(states["vy_m_s"])
+    return np.gradient(vy, t, axis=0, edge_order=2) + np.asarray(states["vx_m_s"]) * \
+        np.asarray(states["yaw_rate_rad_s"])
+
 
 def response_metrics(t, y, reference_time_s: float, final_window_s: float = 0.0):
     """ISO 7401 time-domain metrics of step responses y (N, M) sampled at t (N,), columns are
@@ -1056,15 +1073,23 @@ def step_steer_group(p, front, rear, part, spec):
     x0, force = _initial_straight_running(model, equations.numeric_model, speed, m)
     t0, ramp = s["steer_start_s"], s["ramp_duration_s"]
 
+    dt = s["time_step_s"] or DEFAULT_TIME_STEP_S
+    steps = max(int(round(s["duration_s"] / dt)), 1)
+    dt = s["duration_s"] / steps
+
     def controller(t, x):
-        fraction = min(max((t - t0) / ramp, 0.0), 1.0) if ramp > 0 else float(t >= t0)
+        # the integrator holds the input over a step: the steer of the step's midpoint makes
+        # that hold second-order accurate on the ramp (the start of the step gives a lag dt/2)
+        t_mid = t + 0.5 * dt
+        fraction = min(max((t_mid - t0) / ramp, 0.0), 1.0) if ramp > 0 else float(t_mid >= t0)
         return model.control(steer * fraction, force)
 
-    options = {} if s["time_step_s"] == 0 else {"dt": s["time_step_s"]}
-    result = simulate_batch(model, x0, s["duration_s"], controller, **options)
+    save_every = max(int(round(OUTPUT_INTERVAL_S / dt)), 1)
+    result = vehicle.simulate_batch(model, x0, s["duration_s"], dt, controller,
+                                    save_every=save_every)
     yaw = np.asarray(result.states["yaw_rate_rad_s"])
-    ay = np.asarray(result.outputs["lateral_acceleration_m_s2"])
     t = np.asarray(result.t)
+    ay = lateral_acceleration(t, result.states)
     finite = np.isfinite(yaw).all(axis=0) & np.isfinite(ay).all(axis=0)
     reference = t0 + 0.5 * ramp
     yaw_final, yaw_response, yaw_peak, yaw_overshoot = response_metrics(t, yaw, reference)
@@ -1092,14 +1117,6 @@ def step_steer_group(p, front, rear, part, spec):
         }
 
 
-def simulate_batch(model, x0, t_end, controller, dt=None):
-    """vehicle.simulate_batch with its default (stated-accuracy) step unless dt is given."""
-    import vehicle
-    if dt is None:
-        return vehicle.simulate_batch(model, x0, t_end, controller=controller)
-    return vehicle.simulate_batch(model, x0, t_end, dt, controller)
-
-
 def step_steer_cases(inputs: dict, spec: SweepSpec) -> dict:
     """Sweep evaluator (scenario = "step_steer"), see StepSteerSettings."""
     return grouped(step_steer_group)(inputs, spec)
@@ -1116,6 +1133,90 @@ def _steady_state(inputs: dict, spec: SweepSpec) -> dict:
 
 _EVALUATORS: dict[str, Callable] = {"step_steer": _step_steer, "steady_state": _steady_state}
 _SETTINGS_CLASSES = {"step_steer": StepSteerSettings, "steady_state": SteadyStateSettings}
+
+
+# --------------------------------------------------------------------------------------------
+# Gallery scenario: the cornering-stiffness map
+
+@scenario("sweep_cornering_stiffness",
+          "grid sweep of front x rear cornering-stiffness factors: understeer gradient and "
+          "yaw-rate response time maps with the neutral-steer line",
+          parameters=(Parameter("model", "single_track", "-", "vehicle model",
+                                choices=("single_track", "two_track")),
+                      Parameter("count", 9, "-", "grid levels per axle", low=2, high=41),
+                      Parameter("low_factor", 0.6, "-", "lowest cornering-stiffness factor",
+                                low=0.2, high=1.0),
+                      Parameter("high_factor", 1.4, "-", "highest cornering-stiffness factor",
+                                low=1.0, high=3.0),
+                      Parameter("speed_m_s", 80.0 / 3.6, "m/s", "test speed", low=5.0,
+                                high=60.0)))
+def sweep_cornering_stiffness(setup, parameters):
+    """The step steer runs as a sweep (scenarios.sweep.run, one batch per chunk); the understeer
+    gradient is the exact linear-range value of the steady-state equations (1 m/s^2)."""
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    from scenarios import sensitivity
+    front_name, rear_name = setup.axle_tyres()
+    vehicle_name = setup.vehicle if isinstance(setup.vehicle, str) else "midsize_sedan"
+    names = ("front.cornering_stiffness", "rear.cornering_stiffness")
+    data = {"sweep": {"name": "sweep_cornering_stiffness", "scenario": "step_steer",
+                      "model": parameters.model, "vehicle": str(vehicle_name),
+                      "front_tyre": str(front_name or "vehicle"),
+                      "rear_tyre": str(rear_name or "vehicle"), "chunk_size": 1000},
+            "settings": {"speed_m_s": parameters.speed_m_s, "duration_s": 4.0,
+                         "time_step_s": 0.005},
+            "parameter": [{"name": n, "low": parameters.low_factor,
+                           "high": parameters.high_factor, "count": parameters.count}
+                          for n in names]}
+    spec = parse_spec(data, "sweep_cornering_stiffness")
+    with tempfile.TemporaryDirectory() as folder:
+        table = run(spec, folder, workers=1, progress=False)
+    p = base_parameters(spec)
+    equations = sensitivity.cached_equations(p, parameters.model, names, parameters.speed_m_s)
+    theta = np.stack([table.columns[n] for n in names])
+    z, ok, _ = equations.solve(1.0, theta)
+    h, _ = equations.metrics(z, 1.0, theta)
+    understeer = np.where(ok, h[0] * math.degrees(1.0) * sensitivity.STANDARD_GRAVITY_M_S2,
+                          np.nan)
+    table.columns["understeer_gradient_deg_per_g"] = understeer
+    levels = np.unique(table.columns[names[0]])
+    n = len(levels)
+    grid = lambda values: np.asarray(values).reshape(n, n).T  # noqa: E731 - [rear, front]
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2))
+    for ax, key, label in ((axes[0], "understeer_gradient_deg_per_g",
+                            "understeer gradient [deg/g]"),
+                           (axes[1], "yaw_rate_response_time_s",
+                            "yaw-rate response time [s]")):
+        values = grid(table.columns[key])
+        top = np.nanpercentile(values, 90)
+        mesh = ax.contourf(levels, levels, np.minimum(values, top), cmap="viridis",
+                           levels=np.linspace(np.nanmin(values), top, 16))
+        fig.colorbar(mesh, ax=ax, label=label + (" (clipped at the 90th percentile)"
+                                                 if key.endswith("_s") else ""))
+        K = grid(understeer)
+        if np.nanmin(K) < 0 < np.nanmax(K):
+            line = ax.contour(levels, levels, K, levels=[0.0], colors="white", linewidths=2.0)
+            ax.clabel(line, fmt={0.0: "neutral steer"}, fontsize=9)
+        ax.plot([1.0], [1.0], "r*", ms=12, label="shipped tyres")
+        ax.set_xlabel("front cornering-stiffness factor [-]")
+        ax.set_ylabel("rear cornering-stiffness factor [-]")
+        ax.set_title(label.split(" [")[0] + f" ({parameters.model}, "
+                     f"{parameters.speed_m_s * 3.6:.0f} km/h)")
+        ax.legend(loc="upper left", fontsize=8)
+    fig.suptitle(f"Hypothetical tyres on {p.name}: {len(table)} front x rear pairs "
+                 f"(step steer to 4 m/s², ISO 7401)")
+    fig.tight_layout()
+    centre = int(np.argmin(np.abs(table.columns[names[0]] - 1) + np.abs(table.columns[names[1]]
+                                                                        - 1)))
+    metrics = {"cases": len(table), "failed_cases": int(table.failed().sum()),
+               "understeer_gradient_deg_per_g_at_shipped_tyres": float(understeer[centre]),
+               "yaw_rate_response_time_s_at_shipped_tyres":
+                   float(table.columns["yaw_rate_response_time_s"][centre]),
+               "oversteering_cases": int(np.sum(understeer < 0))}
+    columns = {k: v for k, v in table.columns.items()}
+    return ScenarioResult(metrics=metrics, columns=columns, figure=fig,
+                          inputs={"spec": spec.to_dict()})
 
 
 # --------------------------------------------------------------------------------------------

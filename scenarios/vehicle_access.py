@@ -25,11 +25,33 @@ def vehicle_module():
     return vehicle
 
 
-def _tyre_object(value):
+def tyre_object(value):
+    """A tyre from a shipped name, a file path or a tyre.Tyre; ``NAME@factor=value,...`` is a
+    hypothetical variant (tyre.Tyre.variant), e.g. ``bakker1987@cornering_stiffness=1.15``."""
     import tyre
     if value is None or isinstance(value, tyre.Tyre):
         return value
-    return tyre.load(value)
+    text = str(value)
+    base, sep, spec = text.partition("@")
+    loaded = tyre.load(base)
+    if not sep:
+        return loaded
+    factors = {}
+    for item in spec.split(","):
+        key, eq, number = item.partition("=")
+        try:
+            factors[key.strip()] = float(number)
+            if not eq or not math.isfinite(factors[key.strip()]) or factors[key.strip()] <= 0:
+                raise ValueError
+        except ValueError:
+            raise ScenarioError(f"tyre variant {text!r}: {item!r} is not factor=value with a "
+                                f"positive number (e.g. {base}@cornering_stiffness=1.15)") from None
+    if not hasattr(loaded, "variant"):
+        raise ScenarioError(f"tyre {base!r} has no variant(); cannot build {text!r}")
+    return loaded.variant(name=text, **factors)
+
+
+_tyre_object = tyre_object
 
 
 def _first_attribute(obj, names, what):

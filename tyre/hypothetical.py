@@ -75,6 +75,16 @@ class CharacteristicQuantities:
     def replace(self, **changes) -> "CharacteristicQuantities":
         return dataclasses.replace(self, **changes)
 
+    @classmethod
+    def with_friction(cls, nominal_load_n, friction_coefficient,
+                      friction_load_sensitivity_per_n=0.0, **quantities):
+        """Quantities with the peak given as a friction coefficient mu = D/Fz [1] at the nominal
+        load and its load sensitivity dmu/dFz [1/N] (eq. 6: mu = a1 Fz + a2, so dmu/dFz = a1):
+        peak = mu Fz0, peak_load_sensitivity = 1 + (dmu/dFz) Fz0/mu."""
+        return cls(peak=friction_coefficient * nominal_load_n,
+                   peak_load_sensitivity=1.0 + friction_load_sensitivity_per_n * nominal_load_n
+                   / friction_coefficient, **quantities)
+
 
 def _characteristic(kind: str, q: CharacteristicQuantities, fz0: float,
                     camber: Characteristic | None) -> Characteristic:

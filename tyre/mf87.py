@@ -43,6 +43,7 @@ Treatments the paper leaves open, each stated once here:
 
 from __future__ import annotations
 
+import weakref
 from typing import NamedTuple
 
 from tyre import backend as _backend
@@ -57,11 +58,12 @@ def backend_sample(coefficients):
 
     The first coefficient that is not a plain number (a numpy array of a batch of tyres, a
     CasADi symbol), else 0.0. Every field is looked at, since a variant may make any one of them
-    an array; the answer is kept on the (immutable) object.
+    an array; the answer is remembered per (immutable) object for as long as it lives.
     """
-    cached = coefficients.__dict__.get("_backend_sample")
-    if cached is not None:
-        return cached[0]
+    key = id(coefficients)
+    cached = _SAMPLES.get(key)
+    if cached is not None and cached[0]() is coefficients:
+        return cached[1]
     if isinstance(coefficients, MF87Coefficients):
         parts = (coefficients.side_force, coefficients.aligning_torque, coefficients.brake_force)
         values = [backend_sample(part) for part in parts]
@@ -70,8 +72,11 @@ def backend_sample(coefficients):
         values = [v for v in vars(coefficients).values() if not isinstance(v, str)]
     sample = next((v for v in values if not (isinstance(v, (int, float))
                                              and not isinstance(v, bool))), 0.0)
-    object.__setattr__(coefficients, "_backend_sample", (sample,))
+    _SAMPLES[key] = (weakref.ref(coefficients, lambda _, key=key: _SAMPLES.pop(key, None)), sample)
     return sample
+
+
+_SAMPLES: dict = {}  # id(coefficients) -> (weak reference, backend sample)
 
 
 def load_laws(char: Characteristic, fz, gamma=0.0, bk=None):

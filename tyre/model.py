@@ -206,69 +206,80 @@ class MF87Tyre(Tyre):
 
     # ------------------------------------------------------- derived quantities (tyre.derived)
 
+    def _check_positive_load(self, fz):
+        """Derived quantities need a wheel on the ground: fz from FZ_FLOOR_N to the load limit."""
+        _check_numeric("wheel load fz", fz, "N", mf87.FZ_FLOOR_N, self.load_range_n[1])
+
     def cornering_stiffness(self, fz, gamma=0.0):
         """B C D of Fy0 [N/rad] at load fz [N]."""
-        self._check(fz=fz, gamma=gamma)
+        self._check(gamma=gamma)
+        self._check_positive_load(fz)
         return _derived.cornering_stiffness(self.coefficients, fz, gamma)
 
     def longitudinal_stiffness(self, fz):
         """B C D of Fx0 [N per unit slip ratio] at load fz [N]."""
-        self._check(fz=fz)
+        self._check_positive_load(fz)
         return _derived.longitudinal_stiffness(self.coefficients, fz)
 
     def aligning_stiffness(self, fz, gamma=0.0):
         """B C D of Mz0 [N m/rad], negative (Mz = -t Fy), at load fz [N]."""
-        self._check(fz=fz, gamma=gamma)
+        self._check(gamma=gamma)
+        self._check_positive_load(fz)
         return _derived.aligning_stiffness(self.coefficients, fz, gamma)
 
     def peak_slip_angle(self, fz, gamma=0.0):
         """Slip angle [rad] of the Fy0 peak."""
-        self._check(fz=fz, gamma=gamma)
+        self._check(gamma=gamma)
+        self._check_positive_load(fz)
         return _derived.peak_slip_angle(self.coefficients, fz, gamma)
 
     def peak_slip_ratio(self, fz):
         """Braking slip ratio (< 0) of the Fx0 peak."""
-        self._check(fz=fz)
+        self._check_positive_load(fz)
         return _derived.peak_slip_ratio(self.coefficients, fz)
 
     def peak_side_force(self, fz, gamma=0.0):
         """Largest Fy0 [N]."""
-        self._check(fz=fz, gamma=gamma)
+        self._check(gamma=gamma)
+        self._check_positive_load(fz)
         return _derived.peak_side_force(self.coefficients, fz, gamma)
 
     def peak_longitudinal_force(self, fz):
         """Largest |Fx0| [N]."""
-        self._check(fz=fz)
+        self._check_positive_load(fz)
         return _derived.peak_longitudinal_force(self.coefficients, fz)
 
     def peak_aligning_torque(self, fz, gamma=0.0):
         """Extreme Mz0 for alpha > 0 [N m] (negative)."""
-        self._check(fz=fz, gamma=gamma)
+        self._check(gamma=gamma)
+        self._check_positive_load(fz)
         return _derived.peak_aligning_torque(self.coefficients, fz, gamma)
 
     def side_friction_coefficient(self, fz):
         """D/Fz of Fy0 [1]."""
-        self._check(fz=fz)
+        self._check_positive_load(fz)
         return _derived.side_friction_coefficient(self.coefficients, fz)
 
     def longitudinal_friction_coefficient(self, fz):
         """D/Fz of Fx0 [1]."""
-        self._check(fz=fz)
+        self._check_positive_load(fz)
         return _derived.longitudinal_friction_coefficient(self.coefficients, fz)
 
     def cornering_slope(self, alpha, fz, gamma=0.0):
         """dFy0/dalpha [N/rad] (Figs. 9-10)."""
-        self._check(alpha=alpha, fz=fz, gamma=gamma)
+        self._check(alpha=alpha, gamma=gamma)
+        self._check_positive_load(fz)
         return _derived.cornering_slope(self.coefficients, alpha, fz, gamma)
 
     def pneumatic_trail(self, alpha, fz, gamma=0.0):
         """t = -Mz0/Fy0 [m], with its alpha -> 0 limit (Figs. 11-12)."""
-        self._check(alpha=alpha, fz=fz, gamma=gamma)
+        self._check(alpha=alpha, gamma=gamma)
+        self._check_positive_load(fz)
         return _derived.pneumatic_trail(self.coefficients, alpha, fz, gamma)
 
     def normalized_basic_curves(self, sigma_star, fz):
         """(Fx0(sigma*), Fy0(sigma*)) [N] (Fig. 15)."""
-        self._check(fz=fz)
+        self._check_positive_load(fz)
         _check_numeric("normalized slip sigma*", sigma_star, "(1)", 0.0, math.inf)
         return _derived.normalized_basic_curves(self.coefficients, sigma_star, fz)
 

@@ -16,13 +16,10 @@ from __future__ import annotations
 
 import math
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from tyre import derived, mf87  # noqa: E402
+from tyre import derived, mf87
 
 DEG = math.pi / 180.0
 LOADS_N = (2000.0, 4000.0, 6000.0, 8000.0)

@@ -3,8 +3,10 @@
     import vehicle
     p = vehicle.load("midsize_sedan")          # shipped name or TOML path -> VehicleParameters
     m = vehicle.two_track(p)                   # or vehicle.single_track(p, linear=False)
-    x0, u0 = m.straight_running(25.0)
-    result = vehicle.simulate(m, x0, 5.0, lambda t, x: m.control(0.02 * (t > 1), u0_force))
+    x0, u0 = m.straight_running(25.0)               # an equilibrium; u0 holds the speed
+    force = m.longitudinal_command(u0)              # N
+    result = vehicle.simulate(m, x0, 5.0, lambda t, x: m.control(0.02 * (t > 1), force))
+    result.states["yaw_rate_rad_s"], result.outputs["wheel_load_fl_n"], result.to_columns()
 
 See notes/contract.md for the interface; vehicle.model for the low-speed treatment and the
 load-transfer solve; vehicle.simulate for the integrators.

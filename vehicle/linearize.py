@@ -23,7 +23,7 @@ def jacobians(model, x0, u0):
     x = ca.SX.sym("x", model.n_states)
     u = ca.SX.sym("u", model.n_inputs)
     f = model.rhs(x, u)
-    function = ca.Function("jac", [x, u], [ca.jacobian(f, x), ca.jacobian(f, u)])
+    function = ca.Function("rhs_jacobians", [x, u], [ca.jacobian(f, x), ca.jacobian(f, u)])
     A, B = function(np.asarray(x0, dtype=float), np.asarray(u0, dtype=float))
     return np.array(A), np.array(B)
 
@@ -59,7 +59,7 @@ def linearize(model, x0, u0, states=None, inputs=None, outputs=None) -> control.
             raise VehicleError(f"unknown output {name!r}; expected a state {model.state_names} "
                                f"or one of {sorted(signals)}")
     y = ca.vertcat(*rows)
-    function = ca.Function("lin", [x, u], [ca.jacobian(f, x), ca.jacobian(f, u),
+    function = ca.Function("linearisation", [x, u], [ca.jacobian(f, x), ca.jacobian(f, u),
                                           ca.jacobian(y, x), ca.jacobian(y, u)])
     A, B, C, D = (np.array(v) for v in function(x0, u0))
     return control.ss(A[np.ix_(si, si)], B[np.ix_(si, ui)], C[:, si], D[:, ui],

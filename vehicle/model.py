@@ -22,14 +22,25 @@ sign-chatter; the brake is a friction torque regularised the same way (see two_t
 
 **Load transfer** (quasi-static, the algebraic loop with the accelerations). The wheel loads are
 Fz_i = S_i + A_xi a_x + A_yi a_y (static load plus the steady transfer), the accelerations are
-a = (sum of tyre forces(Fz) + external forces) / m. The loop is solved by ``iterations`` steps of
-a proportional-load Newton update written without value branches: the tyres are evaluated once at
-the current loads, each tyre force is taken proportional to its load (F_i(Fz) ~ F_i Fz / Fz_i),
-which makes the loop linear in (a_x, a_y): a 2x2 (two-track) or scalar (single-track) closed-form
-solve gives the loads, at which the tyres are evaluated again. The remaining error comes only from
-the tyre's load sensitivity (F/Fz changing with Fz) and shrinks by a factor of about
-(h/L)(1 - d ln F / d ln Fz) ~ 0.05 per step; tests/vehicle/test_load_transfer.py measures it.
-``outputs()['load_transfer_residual_m_s2']`` reports the remaining mismatch of the accelerations.
+a = (sum of tyre forces(Fz) + external forces) / m: an algebraic loop, solved inside every rhs
+evaluation by a fixed number of steps written without value branches (so the same code serves
+numpy, math and CasADi, and CasADi differentiates through it):
+
+1. the tyres are evaluated at the loads of guessed accelerations (a_x from the force command and
+   the resistances, a_y = vx r, both bounded smoothly to 1 g; exact in steady cornering);
+2. each tyre force is taken as proportional to its load (F_i(Fz) ~ F_i Fz / Fz_i), which makes
+   the loop linear in (a_x, a_y): a closed-form 2x2 solve (Cramer) gives new loads, at which the
+   tyres are evaluated again;
+3. every further step (``load_transfer_iterations``, default 2) is a secant step: the slope
+   dF_i/dFz_i between the last two evaluations replaces F_i/Fz_i (blended smoothly into it where
+   the load hardly changed), which captures the tyre's load sensitivity.
+
+Cost: ``load_transfer_iterations + 1`` tyre evaluations per wheel per rhs. Measured at 25 m/s
+(tests/vehicle/test_two_track.py::test_load_transfer_is_quasi_static_and_converges): the
+remaining acceleration mismatch at a_y = 5.8 m/s^2 is 0.07, 4.5e-4 and 1.1e-5 m/s^2 after 1, 2
+and 3 steps; at a_y = 3.2 m/s^2 it is 1.5e-5 m/s^2 after 2 steps.
+``outputs()['load_transfer_residual_m_s2']`` reports the mismatch at any state. Loads are not
+clipped: a lifted wheel (Fz <= 0) gets no force from the tyre.
 """
 
 from __future__ import annotations

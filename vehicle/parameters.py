@@ -133,7 +133,11 @@ class VehicleParameters:
     def check_steer(self, steer_angle_rad) -> None:
         """Raise VehicleError if a numeric road-wheel steer angle exceeds ``max_steer_rad``."""
         import numpy as np
-        value = float(np.max(np.abs(np.asarray(steer_angle_rad, dtype=float))))
+        values = np.abs(np.asarray(steer_angle_rad, dtype=float))
+        if values.size == 0:
+            return
+        finite = values[np.isfinite(values)]      # NaN is reported by the integrators
+        value = float(finite.max()) if finite.size else 0.0
         if not value <= self.max_steer_rad:
             raise VehicleError(f"steer angle {value!r} rad exceeds max_steer_rad; expected "
                                f"|steer| <= {self.max_steer_rad:g} rad")

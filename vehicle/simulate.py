@@ -9,8 +9,8 @@
   1 + 1/sqrt(2), second order *for any* approximation of the jacobian (a W-method). The jacobian
   is replaced by the sparse estimate the model gives (``rhs_and_jacobian_estimate``): the
   slip-ratio channel sum_i (d rhs/d kappa_i)(d kappa_i/d x) with the tyre's slope dFx/dkappa,
-  the brake friction's secant slope, cornering-stiffness terms for vy and r. One small batched
-  n x n inverse per step serves both stages, and the stiff wheel-spin modes (eigenvalues of
+  the brake friction's secant slope, cornering-stiffness terms for vy and r. One small
+  element-wise LU factorisation per step serves both stages, and the stiff wheel-spin modes (eigenvalues of
   several hundred to 10^4 1/s near standstill) are damped instead of limiting the step. With
   only the diagonal of that estimate the method dropped to first order in the stiff regime (the
   wheel speeds lag their quasi-steady values); the coupling through the slip ratio restores the
@@ -19,7 +19,9 @@
 * :func:`simulate_casadi` — the same rhs as a CasADi SX expression in a CasADi integrator
   (CVODES by default, BDF with CasADi's exact jacobian); with an input grid the whole grid runs
   in one call (one integrator with the output grid, inputs piecewise constant over its
-  intervals): the fastest single-vehicle path. With a feedback controller, one integrator call
+  intervals): the fastest single-vehicle path. The integrator is built once per model, grid and
+  tolerance and cached on the model (building it takes longer than a 10-s run). With a
+  feedback controller, one integrator call
   per interval (never one call per rhs evaluation from Python).
 
 A failed integration returns a result with ``status == "failed"`` and a message, never a
@@ -241,26 +243,17 @@ def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1
             return model.rhs(x[:, 0], u[:, 0])[:, None]
         return model.rhs(x, u)
 
-    n = model.n_states
-    identity = np.eye(n)
-
     def solver(x, u, h):
         """(f(x), z -> W^-1 z) with W = I - h J for the model's sparse jacobian estimate J:
-        one batched dense n x n solve per case (a small LU factorisation, reused by both
-        stages)."""
+        Gaussian elimination over the few states the estimate touches, element-wise over the
+        batch (no pivoting: W's diagonal is >= 1 for the models' estimates, which damp), the
+        factors reused by both stages."""
         if scalar:
             f, entries = model.rhs_and_jacobian_estimate(x[:, 0], u[:, 0])
             f = f[:, None]
         else:
             f, entries = model.rhs_and_jacobian_estimate(x, u)
-        W = np.broadcast_to(identity[None, :, :], (M, n, n)).copy()
-        for row, col, value in entries:
-            W[:, row, col] -= h * np.broadcast_to(np.asarray(value, dtype=float), (M,))
-        inverse = np.linalg.inv(W)        # (M, n, n); cheap for n = 10
-
-        def solve(z):
-            return np.einsum("mij,jm->im", inverse, z)
-        return f, solve
+        return f, _linear_solver(entries, h)
 
     with np.errstate(all="ignore"):
         for k in range(steps):
@@ -301,6 +294,50 @@ def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1
                        evaluations, time.perf_counter() - start)
 
 
+def _linear_solver(entries, h):
+    """z -> W^-1 z for W = I - h J, J given as (row, column, value) entries (values scalars or
+    arrays over the batch; repeated positions add up). LU without pivoting on the touched
+    block, skipping structural zeros."""
+    index = sorted({r for r, _, _ in entries} | {c for _, c, _ in entries})
+    position = {state: k for k, state in enumerate(index)}
+    size = len(index)
+    W = [[None] * size for _ in range(size)]
+    for k in range(size):
+        W[k][k] = 1.0
+    for row, col, value in entries:
+        i, j = position[row], position[col]
+        W[i][j] = (0.0 if W[i][j] is None else W[i][j]) - h * value
+    # in-place LU (Doolittle), lower factors stored below the diagonal
+    for k in range(size):
+        pivot = W[k][k]
+        for i in range(k + 1, size):
+            if W[i][k] is None:
+                continue
+            factor = W[i][k] / pivot
+            W[i][k] = factor
+            for j in range(k + 1, size):
+                if W[k][j] is None:
+                    continue
+                W[i][j] = (0.0 if W[i][j] is None else W[i][j]) - factor * W[k][j]
+
+    def solve(z):
+        out = z.copy()
+        y = [z[state] for state in index]
+        for i in range(size):                      # forward: L y = z
+            for j in range(i):
+                if W[i][j] is not None:
+                    y[i] = y[i] - W[i][j] * y[j]
+        for i in reversed(range(size)):            # backward: U x = y
+            for j in range(i + 1, size):
+                if W[i][j] is not None:
+                    y[i] = y[i] - W[i][j] * y[j]
+            y[i] = y[i] / W[i][i]
+        for k, state in enumerate(index):
+            out[state] = y[k]
+        return out
+    return solve
+
+
 # --------------------------------------------------------------------------- CasADi
 
 
@@ -308,25 +345,35 @@ def _casadi_integrator(model, solver, t_grid, rtol, atol, options):
     """One CasADi integrator over the whole output grid, the inputs piecewise constant over its
     intervals (CasADi >= 3.6: dae "u", one column per interval)."""
     import casadi as ca
-    x = ca.SX.sym("x", model.n_states)
-    u = ca.SX.sym("u", model.n_inputs)
-    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 100000}
-    opts.update(options or {})
-    return ca.integrator("grid", solver, {"x": x, "u": u, "ode": model.rhs(x, u)},
-                         float(t_grid[0]), [float(t) for t in t_grid[1:]], opts)
+    key = ("grid", solver, t_grid.tobytes(), rtol, atol, repr(sorted((options or {}).items())))
+    cache = model.__dict__.setdefault("_casadi_integrators", {})
+    if key not in cache:
+        x = ca.SX.sym("x", model.n_states)
+        u = ca.SX.sym("u", model.n_inputs)
+        opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 100000}
+        opts.update(options or {})
+        if len(cache) > 16:          # a few recent grids per model
+            cache.pop(next(iter(cache)))
+        cache[key] = ca.integrator("grid", solver, {"x": x, "u": u, "ode": model.rhs(x, u)},
+                                   float(t_grid[0]), [float(t) for t in t_grid[1:]], opts)
+    return cache[key]
 
 
 def _casadi_step(model, solver, rtol, atol, options):
     """An integrator over [0, 1] in scaled time with p = (u, interval length)."""
     import casadi as ca
-    x = ca.SX.sym("x", model.n_states)
-    u = ca.SX.sym("u", model.n_inputs)
-    duration = ca.SX.sym("duration")
-    ode = duration * model.rhs(x, u)
-    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 100000}
-    opts.update(options or {})
-    return ca.integrator("step", solver, {"x": x, "p": ca.vertcat(u, duration), "ode": ode},
-                         0.0, 1.0, opts)
+    key = ("step", solver, rtol, atol, repr(sorted((options or {}).items())))
+    cache = model.__dict__.setdefault("_casadi_integrators", {})
+    if key not in cache:
+        x = ca.SX.sym("x", model.n_states)
+        u = ca.SX.sym("u", model.n_inputs)
+        duration = ca.SX.sym("duration")
+        ode = duration * model.rhs(x, u)
+        opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 100000}
+        opts.update(options or {})
+        cache[key] = ca.integrator("step", solver, {"x": x, "p": ca.vertcat(u, duration),
+                                                    "ode": ode}, 0.0, 1.0, opts)
+    return cache[key]
 
 
 def simulate_casadi(model, x0, t_grid, controller=None, u_grid=None, solver="cvodes",

@@ -273,7 +273,8 @@ class SingleTrack(Model):
         """Inputs (steer_angle_rad, longitudinal_force_n) from the high-level command.
 
         The single-track has no rear steer; a numeric non-zero rear_steer_angle is rejected.
-        Works on floats, numpy arrays (stacked along the first axis) and CasADi expressions.
+        Works on floats, numpy arrays (stacked along the first axis) and CasADi expressions; a
+        numeric steer beyond max_steer_rad raises VehicleError.
         """
         if not _backend.is_symbolic(rear_steer_angle) and np.any(np.asarray(rear_steer_angle)):
             raise VehicleError(f"rear_steer_angle = {rear_steer_angle!r} rad; the single-track "
@@ -283,6 +284,7 @@ class SingleTrack(Model):
             return casadi.vertcat(steer_angle, longitudinal_force)
         steer, force = np.broadcast_arrays(np.asarray(steer_angle, dtype=float),
                                            np.asarray(longitudinal_force, dtype=float))
+        self.params.check_steer(steer)
         return np.stack([steer, force])
 
     def longitudinal_command(self, u):

@@ -113,6 +113,25 @@ class TwoTrack(Model):
         return bk.atan2(s, c - ks), bk.atan2(s, c + ks), rear_steer, rear_steer
 
     # ------------------------------------------------------------------ equations
+    def _grouped_forces(self, kappas, alphas, loads):
+        """The four wheels' tyre forces with numpy arrays, the wheels that share a tyre stacked
+        into one call (fewer, larger array operations; the same equations element-wise)."""
+        p = self.params
+        groups = [(0, 1, 2, 3)] if p.tyre_front is p.tyre_rear else [(0, 1), (2, 3)]
+        forces = [None] * 4
+        for group in groups:
+            arrays = np.broadcast_arrays(*[np.asarray(v, dtype=float) for i in group
+                                           for v in (kappas[i], alphas[i], loads[i])])
+            k = np.stack(arrays[0::3])
+            a = np.stack(arrays[1::3])
+            f = np.stack(arrays[2::3])
+            gamma = np.array([self.camber_rad[i] for i in group]).reshape(
+                (len(group),) + (1,) * (k.ndim - 1))
+            fx, fy, mz = self._tyres[group[0]](k, a, f, gamma, _backend.NUMPY)
+            for j, i in enumerate(group):
+                forces[i] = (fx[j], fy[j], mz[j])
+        return forces
+
     def _evaluate(self, xs, us, bk, outputs=False, stiffness=False):
         p = self.params
         vx, vy, yaw_rate = xs[0], xs[1], xs[2]
@@ -143,8 +162,11 @@ class TwoTrack(Model):
         external_x = drag + rolling
 
         def evaluate(loads):
-            forces = [self._tyres[i](kappas[i], alphas[i], loads[i], self.camber_rad[i], bk)
-                      for i in range(4)]
+            if bk is _backend.NUMPY:        # arrays: one tyre call per group of wheels
+                forces = self._grouped_forces(kappas, alphas, loads)
+            else:                           # floats (four scalar calls are cheapest), CasADi
+                forces = [self._tyres[i](kappas[i], alphas[i], loads[i], self.camber_rad[i],
+                                         bk) for i in range(4)]
             body_x = [f[0] * cos_d[i] - f[1] * sin_d[i] for i, f in enumerate(forces)]
             body_y = [f[0] * sin_d[i] + f[1] * cos_d[i] for i, f in enumerate(forces)]
             return forces, body_x, body_y
@@ -195,9 +217,15 @@ class TwoTrack(Model):
             d_r = 0.0 * vx
             for i in range(4):
                 _, c_alpha = stiffness_estimate(self._tyre_objects[i], loads[i], bk)
-                shifted = self._tyres[i](kappas[i] + step, alphas[i], loads[i],
-                                         self.camber_rad[i], bk)[0]
-                slope = bk.fmax((shifted - forces[i][0]) / step, 0.0)
+                # the tyre's slope dFx/dkappa estimated by the secant F/kappa (the stiffness
+                # BCD at kappa = 0): no extra tyre evaluation; always > 0, so that a sliding
+                # wheel, or a vehicle sliding to rest, cannot overshoot zero slip speed in the
+                # linearly implicit step
+                c_kappa, _ = stiffness_estimate(self._tyre_objects[i], loads[i], bk)
+                has_slip = bk.abs(kappas[i]) > 1e-4
+                slope = bk.where(has_slip, forces[i][0] / bk.where(has_slip, kappas[i], 1.0),
+                                 c_kappa)
+                slope = bk.fmax(slope, 0.0)
                 xi, yi = self.corner_x_m[i], self.corner_y_m[i]
                 hub_x = vx - yaw_rate * yi
                 hub_y = vy + yaw_rate * xi
@@ -291,7 +319,8 @@ class TwoTrack(Model):
     def control(self, steer_angle, longitudinal_force, rear_steer_angle=0.0):
         """Inputs from the high-level command (road-wheel steer [rad], total longitudinal tyre
         force [N], rear steer [rad]); numpy arrays broadcast and stack along the first axis,
-        CasADi expressions give a column."""
+        CasADi expressions give a column. A numeric steer beyond max_steer_rad raises
+        VehicleError."""
         if any(_backend.is_symbolic(v) for v in (steer_angle, longitudinal_force,
                                                  rear_steer_angle)):
             import casadi
@@ -300,6 +329,8 @@ class TwoTrack(Model):
         steer, force, rear = np.broadcast_arrays(np.asarray(steer_angle, dtype=float),
                                                  np.asarray(longitudinal_force, dtype=float),
                                                  np.asarray(rear_steer_angle, dtype=float))
+        self.params.check_steer(steer)
+        self.params.check_steer(rear)
         drive, brake = self.wheel_torques(force)
         return np.stack([steer, rear, *np.broadcast_arrays(*drive, *brake)])
 

@@ -50,7 +50,9 @@ def test_parameters_parse_and_reject_with_key_value_unit_and_range():
 
 
 def test_outputs_are_written_whole_or_not_at_all(tmp_path):
-    class Broken:
+    from matplotlib.figure import Figure
+
+    class Broken(Figure):
         def savefig(self, *args, **kwargs):
             raise RuntimeError("disk full")
 
@@ -59,32 +61,47 @@ def test_outputs_are_written_whole_or_not_at_all(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_cli_list_and_errors_are_one_line():
+def in_process(capsys, *args):
+    """The CLI's main() in this process (no interpreter start-up): (status, stdout, stderr)."""
+    from scenarios.__main__ import main
+    status = main(list(args))
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def test_cli_list_and_a_bad_value_in_a_subprocess():
     listing = cli("list")
     assert listing.returncode == 0
     for name in GALLERY:
         assert name in listing.stdout
+    result = cli("run", "step_steer", "--set", "speed=-5")
+    assert result.returncode != 0
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "speed_m_s = '-5' m/s" in lines[0] and "[1, 90]" in lines[0]
+
+
+def test_cli_errors_are_one_line(capsys, tmp_path):
     for args, expected in ((("run", "step_steer", "--set", "speed=-5"), "speed_m_s"),
                            (("run", "step_steer", "--set", "bogus=1"), "unknown parameter"),
                            (("run", "no_such_scenario"), "unknown scenario"),
                            (("run", "step_steer", "--vehicle", "no_such_car"), "no_such_car"),
                            (("run", "step_steer", "--tyre", "no_such_tyre.toml"),
                             "no_such_tyre")):
-        result = cli(*args)
-        assert result.returncode != 0, args
-        lines = result.stderr.strip().splitlines()
-        assert len(lines) == 1 and expected in lines[0], (args, result.stderr)
-        assert "Traceback" not in result.stderr
+        status, _, err = in_process(capsys, *args, "--out", str(tmp_path))
+        assert status != 0, args
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and expected in lines[0], (args, err)
 
 
-def test_cli_runtime_input_errors(tmp_path):
-    result = cli("run", "steady_state_cornering", "--out", str(tmp_path), "--set",
-                 "radius=2", "--set", "model=single_track", "--set", "ramp_check=false")
-    assert result.returncode != 0
-    assert "wheelbase" in result.stderr and len(result.stderr.strip().splitlines()) == 1
-    result = cli("run", "step_steer", "--out", str(tmp_path), "--set", "lateral_acceleration=14",
-                 "--set", "model=single_track")
-    assert result.returncode != 0 and "not reachable" in result.stderr
+def test_cli_runtime_input_errors(capsys, tmp_path):
+    status, _, err = in_process(capsys, "run", "steady_state_cornering", "--out", str(tmp_path),
+                                "--set", "radius=2", "--set", "model=single_track", "--set",
+                                "ramp_check=false")
+    assert status != 0
+    assert "wheelbase" in err and len(err.strip().splitlines()) == 1
+    status, _, err = in_process(capsys, "run", "step_steer", "--out", str(tmp_path), "--set",
+                                "lateral_acceleration=14", "--set", "model=single_track")
+    assert status != 0 and "not reachable" in err and len(err.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []          # nothing half-written
 
 

@@ -1,12 +1,9 @@
-import math
+"""Fixtures of the tyre tests (issue 2): the paper's tyre and a seeded generator."""
 
 import numpy as np
 import pytest
 
 import tyre
-
-DEG = math.pi / 180.0
-LOADS_N = (2000.0, 4000.0, 6000.0, 8000.0)
 
 
 @pytest.fixture(scope="session")

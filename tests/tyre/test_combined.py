@@ -7,7 +7,7 @@ import pytest
 
 from tyre.coefficients import DEG
 
-from conftest import LOADS_N
+LOADS_N = (2000.0, 4000.0, 6000.0, 8000.0)  # the paper's test loads
 
 
 def _theoretical(kappa, alpha):

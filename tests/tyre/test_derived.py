@@ -8,7 +8,7 @@ import pytest
 from tyre import derived, mf87
 from tyre.coefficients import DEG
 
-from conftest import LOADS_N
+LOADS_N = (2000.0, 4000.0, 6000.0, 8000.0)  # the paper's test loads
 
 
 def test_stiffnesses_in_si_against_table2_by_hand(paper_tyre):

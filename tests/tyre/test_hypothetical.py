@@ -10,7 +10,7 @@ from tyre import mf87
 from tyre.coefficients import DEG
 from tyre.hypothetical import CharacteristicQuantities, typifying, variant
 
-from conftest import LOADS_N
+LOADS_N = (2000.0, 4000.0, 6000.0, 8000.0)  # the paper's test loads
 
 GRID = np.linspace(500.0, 12000.0, 24)
 KINDS = ("side_force", "aligning_torque", "brake_force")
@@ -180,3 +180,17 @@ def test_ellipse_smoothing_keeps_the_end_points(paper_tyre):
         paper_tyre.with_combination("ellipse", smoothing=-1.0)
     with pytest.raises(tyre.TyreError, match="unknown combination law 'circle'"):
         paper_tyre.with_combination("circle")
+
+
+def test_peak_from_a_friction_coefficient_and_its_load_sensitivity(paper_tyre):
+    fz0 = 4000.0
+    q = typifying(paper_tyre.coefficients, fz0)
+    mu = paper_tyre.side_friction_coefficient(fz0)
+    side = CharacteristicQuantities.with_friction(
+        fz0, mu, friction_load_sensitivity_per_n=-3e-5, stiffness=q["side_force"].stiffness,
+        shape=1.3, curvature=-0.7, stiffness_maximum_load_n=6000.0, stiffness_load_shape=1.8)
+    c = tyre.hypothetical(fz0, side, q["aligning_torque"], q["brake_force"])
+    t = tyre.MF87Tyre(c)
+    assert t.side_friction_coefficient(fz0) == pytest.approx(mu, rel=1e-13)
+    assert t.side_friction_coefficient(fz0 + 1000.0) == pytest.approx(mu - 0.03, rel=1e-12)
+    assert c.side_force.a1 == pytest.approx(-3e-5, rel=1e-12)     # eq. (6): dmu/dFz = a1

@@ -7,9 +7,10 @@ import pytest
 
 import tyre
 from tyre import derived, mf87
+from tyre.coefficients import DEG
 from tyre.magic_formula import curve, peak_argument, slope
 
-from conftest import DEG, LOADS_N
+LOADS_N = (2000.0, 4000.0, 6000.0, 8000.0)  # the paper's test loads
 
 # Table 1 of the paper, typed in here independently of the shipped file: (load kN) -> (D, BCD)
 TABLE1 = {
@@ -92,6 +93,8 @@ def test_table1_unknown_load_or_characteristic_raises():
         fits.evaluate("side_force", 5000.0, 0.01)
     with pytest.raises(tyre.TyreError, match="camber_force"):
         fits.get("camber_force", 2000.0)
+    with pytest.raises(tyre.TyreError, match="no_such_table"):
+        tyre.per_load_fits("no_such_table")
 
 
 @pytest.mark.parametrize("C", [1.3, 1.65, 2.4])

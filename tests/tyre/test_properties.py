@@ -86,3 +86,24 @@ def test_direction_factor_monotone(fz, sigma_star, ratio):
     assert min(1.0, limit) <= e1 <= max(1.0, limit)
     assert math.isclose(mf87.direction_factor(C, 0.0, 1.0, sigma_xm, sigma_ym), 1.0)
     assert math.isclose(mf87.direction_factor(C, 1.0, 0.0, sigma_xm, sigma_ym), limit)
+
+
+factors = st.floats(0.3, 3.0)
+
+
+@SETTINGS
+@given(factors, factors, factors, factors, st.floats(100.0, 12000.0))
+def test_variant_scales_exactly_its_quantities(cornering, longitudinal, aligning, peak, fz):
+    """t.variant(...): BCD and D scale by the factors at any load; C and E stay."""
+    from tyre.hypothetical import variant
+
+    v = variant(C, cornering_stiffness=cornering, longitudinal_stiffness=longitudinal,
+                aligning_stiffness=aligning, peak=peak)
+    for kind, k_factor, d_factor in (("side_force", cornering, peak),
+                                     ("brake_force", longitudinal, peak),
+                                     ("aligning_torque", aligning, 1.0)):
+        B0, C0, D0, E0, _, _ = mf87.load_laws(getattr(C, kind), fz)
+        B1, C1, D1, E1, _, _ = mf87.load_laws(getattr(v, kind), fz)
+        assert math.isclose(B1 * C1 * D1, k_factor * B0 * C0 * D0, rel_tol=1e-13)
+        assert math.isclose(D1, d_factor * D0, rel_tol=1e-13)
+        assert C1 == C0 and E1 == E0

@@ -164,3 +164,32 @@ def test_symmetric_static_camber_gives_no_side_force_in_straight_running(sedan):
     assert o["tyre_force_y_fl_n"] < 0 < o["tyre_force_y_fr_n"]   # negative camber: inwards
     assert o["tyre_force_y_front_n"] == pytest.approx(0.0, abs=1e-9)   # ...which cancel
     assert abs(m.rhs(x0, u0)[m.state_index("yaw_rate_rad_s")]) < 1e-12
+
+
+def test_casadi_rhs_is_the_same_equations(sedan):
+    for m in (vehicle.two_track(sedan), vehicle.single_track(sedan)):
+        x, u = m.steady_cornering(20.0, 0.03)
+        x = x + 0.01 * np.arange(m.n_states)            # off the equilibrium
+        f = m.casadi_rhs()
+        np.testing.assert_allclose(np.array(f(x, u)).ravel(), m.rhs(x, u), rtol=1e-12,
+                                   atol=1e-12)
+        batch = m.rhs(np.repeat(x[:, None], 2, 1), np.repeat(u[:, None], 2, 1))
+        np.testing.assert_allclose(batch[:, 1], m.rhs(x, u), rtol=1e-12, atol=1e-12)
+
+
+def test_steer_beyond_the_limit_is_rejected(sedan):
+    m = vehicle.two_track(sedan)
+    with pytest.raises(vehicle.VehicleError, match="max_steer_rad"):
+        m.control(sedan.max_steer_rad + 0.1, 0.0)
+    with pytest.raises(vehicle.VehicleError, match="rear_steer"):
+        vehicle.single_track(sedan).control(0.1, 0.0, rear_steer_angle=0.05)
+
+
+def test_suv_understeers_more_and_loads_its_outer_front_wheel(sedan):
+    suv = vehicle.load("suv")
+    m = vehicle.two_track(suv)
+    x, u = m.steady_cornering(20.0, 0.05)
+    o = m.outputs(x, u)
+    assert o["lateral_acceleration_m_s2"] > 4.0
+    assert o["wheel_load_fr_n"] > 1.5 * o["wheel_load_fl_n"]
+    assert max(o[f"wheel_load_{c}_n"] for c in ("fl", "fr", "rl", "rr")) < 12e3

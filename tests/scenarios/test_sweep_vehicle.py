@@ -1,0 +1,113 @@
+"""The built-in sweep scenarios on the vehicle models: step-steer metrics on analytic signals, a
+batch of cases against single solve_ivp runs, batch independence, failure recording."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from scenarios import sweep
+
+
+def test_response_metrics_of_a_first_order_response():
+    # y = 1 - exp(-(t - t0)/tau): 90 % at tau ln 10, no overshoot
+    tau, t0 = 0.3, 0.2
+    t = np.linspace(0.0, 5.0, 5001)
+    y = np.where(t > t0, 1.0 - np.exp(-(t - t0) / tau), 0.0)
+    final, response, _, overshoot = sweep.response_metrics(t, np.stack([y, -2 * y], 1), t0)
+    np.testing.assert_allclose(final, [1.0, -2.0], rtol=1e-6)
+    np.testing.assert_allclose(response, tau * math.log(10.0), rtol=1e-5)
+    assert np.all(np.abs(overshoot) < 1e-6)
+
+
+def test_response_metrics_of_a_second_order_response():
+    # underdamped: peak at pi/omega_d, overshoot exp(-zeta pi / sqrt(1 - zeta^2))
+    omega, zeta = 6.0, 0.3
+    wd = omega * math.sqrt(1 - zeta ** 2)
+    t = np.linspace(0.0, 8.0, 4001)
+    y = 1 - np.exp(-zeta * omega * t) * (np.cos(wd * t) + zeta * omega / wd * np.sin(wd * t))
+    final, response, peak_time, overshoot = sweep.response_metrics(t, y[:, None], 0.0)
+    assert peak_time[0] == pytest.approx(math.pi / wd, abs=2e-4)
+    assert overshoot[0] == pytest.approx(math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2)),
+                                         rel=1e-4)
+    # 90 % crossing: the first root of y = 0.9, bracketed numerically
+    from scipy.optimize import brentq
+    step = lambda s: 1 - math.exp(-zeta * omega * s) * (math.cos(wd * s) + zeta * omega / wd
+                                                         * math.sin(wd * s)) - 0.9  # noqa
+    assert response[0] == pytest.approx(brentq(step, 0.01, math.pi / wd), abs=1e-5)
+
+
+vehicle = pytest.importorskip("vehicle")
+
+
+def step_steer_spec(model, **settings):
+    settings = {"duration_s": 2.5, "time_step_s": 0.005, **settings}
+    return {"sweep": {"name": "steps", "scenario": "step_steer", "model": model,
+                      "chunk_size": 8},
+            "settings": settings,
+            "parameter": [{"name": "front.cornering_stiffness", "values": [0.8, 1.25]},
+                          {"name": "rear.peak", "values": [0.9, 1.1]}]}
+
+
+def test_batch_step_steer_equals_single_solve_ivp_runs(tmp_path):
+    table = sweep.run(step_steer_spec("single_track"), tmp_path, workers=1, progress=False)
+    assert not table.failed().any()
+    p = vehicle.load("midsize_sedan")
+    s = sweep.parse_spec(step_steer_spec("single_track")).settings
+    for i in (0, 3):
+        factors = {"front.cornering_stiffness": table.columns["front.cornering_stiffness"][i],
+                   "rear.peak": table.columns["rear.peak"][i]}
+        front, rear = sweep.axle_factors(factors)
+        q = p.with_tyres(front=sweep.apply_factors(p.tyre_front, front),
+                         rear=sweep.apply_factors(p.tyre_rear, rear))
+        m = vehicle.single_track(q)
+        x0, u0 = m.straight_running(s["speed_m_s"])
+        x0b, force = sweep._initial_straight_running(m, m, s["speed_m_s"], 1)
+        steer = table.columns["steer_angle_rad"][i]
+        t0, ramp = s["steer_start_s"], s["ramp_duration_s"]
+        controller = lambda t, x: m.control(steer * min(max((t - t0) / ramp, 0), 1),  # noqa
+                                            float(force[0]))
+        reference = vehicle.simulate(m, x0, s["duration_s"], controller, rtol=1e-10,
+                                     atol=1e-10, max_step=0.002,
+                                     t_eval=np.linspace(0, s["duration_s"], 3001))
+        final, response, peak, overshoot = sweep.response_metrics(
+            reference.t, np.asarray(reference.states["yaw_rate_rad_s"])[:, None],
+            t0 + 0.5 * ramp)
+        # the fixed-step batch (5 ms) against LSODA at 1e-10: the response time within a
+        # fifth of the step, the steady state within 1e-4
+        assert table.columns["yaw_rate_response_time_s"][i] == pytest.approx(response[0],
+                                                                             abs=1e-3)
+        assert table.columns["steady_state_yaw_rate_rad_s"][i] == pytest.approx(final[0],
+                                                                                rel=1e-4)
+        ay = np.asarray(reference.outputs["lateral_acceleration_m_s2"])[:, None]
+        ay_final, ay_response, _, _ = sweep.response_metrics(reference.t, ay, t0 + 0.5 * ramp)
+        assert table.columns["lateral_acceleration_response_time_s"][i] == pytest.approx(
+            ay_response[0], abs=1.5e-3)
+        assert table.columns["steady_state_lateral_acceleration_m_s2"][i] == pytest.approx(
+            ay_final[0], rel=1e-4)
+        # the steer angle gives the target lateral acceleration in the steady turn
+        assert s["lateral_acceleration_m_s2"] == pytest.approx(4.0)
+
+
+def test_cases_do_not_depend_on_their_batch(tmp_path):
+    data = step_steer_spec("two_track", duration_s=1.0, steer_start_s=0.1)
+    together = sweep.run(data, tmp_path / "together", workers=1, progress=False)
+    data["sweep"]["chunk_size"] = 1
+    alone = sweep.run(data, tmp_path / "alone", workers=1, progress=False)
+    for name in together.metrics:
+        np.testing.assert_allclose(together.columns[name], alone.columns[name], rtol=1e-12,
+                                   atol=1e-15, err_msg=name)
+
+
+def test_unreachable_target_is_recorded_and_the_sweep_goes_on(tmp_path):
+    data = step_steer_spec("single_track", lateral_acceleration_m_s2=8.5, duration_s=1.5)
+    data["parameter"] = [{"name": "tyres.peak", "values": [0.5, 1.0]}]
+    table = sweep.run(data, tmp_path, workers=1, progress=False)
+    low, high = table.columns["tyres.peak"] == 0.5, table.columns["tyres.peak"] == 1.0
+    assert table.columns["status"][low][0] == "failed"
+    assert table.columns["reason"][low][0].startswith("unreachable target")
+    assert math.isnan(table.columns["yaw_rate_response_time_s"][low][0])
+    assert table.columns["status"][high][0] == "ok"
+    assert table.columns["steady_state_lateral_acceleration_m_s2"][high][0] > 7.0
