@@ -11,6 +11,7 @@ configurations, all the same NLP:
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 
@@ -44,7 +45,8 @@ def _measure(label, options):
 
 def main():
     print(f"VD-OCP-1, N = 150, collocation Legendre d = 3, tol 1e-8; target solve < "
-          f"{TARGET_SOLVE_S} s, T within {TOLERANCE_T * 100:.2f} % of {vd_ocp_1.REFERENCE_TIME_S} s")
+          f"{TARGET_SOLVE_S} s, T within {TOLERANCE_T * 100:.2f} % of {vd_ocp_1.REFERENCE_TIME_S} s; "
+          f"load average now {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (timings scale with it)")
     _measure("ipopt, bounds as constraints", ocp.SolverOptions(detect_simple_bounds=False))
     _measure("ipopt, simple bounds (default)", ocp.SolverOptions(detect_simple_bounds=True))
     _measure("fatrop", ocp.SolverOptions(solver="fatrop"))

@@ -657,9 +657,17 @@ def solve(problem: Problem | Built, options: SolverOptions = SolverOptions()) ->
     result says so (``success``, ``status``, ``worst_constraint``)."""
     built = problem if isinstance(problem, Built) else build(problem, options)
     start = time.perf_counter()
-    solution = built.solver(x0=built.x0, lbg=built.lbg, ubg=built.ubg)
+    try:
+        solution = built.solver(x0=built.x0, lbg=built.lbg, ubg=built.ubg)
+        stats = built.solver.stats()
+    except RuntimeError as error:  # the plugin threw (e.g. FATROP on a structure it rejects)
+        lines = [line for line in str(error).splitlines() if line.strip()]
+        reason = next((line for line in reversed(lines) if "Assertion" in line or "mismatch" in line),
+                      lines[-1] if lines else "unknown error")
+        solution = {"x": built.x0}
+        stats = {"return_status": f"solver exception: {reason.strip()}", "success": False,
+                 "iter_count": 0}
     solve_time = time.perf_counter() - start
-    stats = built.solver.stats()
     return _result(built, solution, stats, solve_time)
 
 
@@ -706,7 +714,7 @@ def _result(built: Built, solution, stats, solve_time) -> OCPResult:
         path = {c.name: np.asarray(v, float) for c, v in zip(model.path_constraints, values)}
     status = stats.get("return_status", "unknown")
     success = bool(stats.get("success", False))
-    if built.options.solver == "fatrop":  # FATROP reports an integer code, 0 on success
+    if built.options.solver == "fatrop" and not isinstance(status, str):  # integer code, 0 = success
         status = "Solve_Succeeded" if status == 0 and success else f"fatrop_return_code_{status}"
     status = str(status)
     iterations = int(stats.get("iter_count", -1))

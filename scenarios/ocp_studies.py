@@ -1,7 +1,10 @@
 """Studies on the VD-OCP-1 corner: how the tyre's coefficients change the minimum time and the line.
 
 Each study solves the benchmark problem (shared/bench/VD-OCP-1.md) for a list of values of one
-parameter, warm-starting every solve from the previous optimum, and overlays the results:
+parameter, each from the benchmark's own cold initial guess, and overlays the results. (A warm
+start from the neighbouring optimum is available but worse with IPOPT: a primal-only guess with
+the default barrier start took 600-1500 iterations and once ended in a different local optimum,
+T = 6.7538 s instead of 6.7495 s at mu = 0.8 — the corner has several local minima.)
 
 * ``variants`` — the benchmark's section 7: mu = 0.8, (C = 1.3, E = 0), B = 6, with the reference;
 * ``mu`` (friction coefficient, D = mu Fz), ``B`` (stiffness factor: the cornering stiffness
@@ -36,7 +39,7 @@ STUDIES = {
 
 
 def study(name: str, intervals: int = 150, options: ocp.SolverOptions = ocp.SolverOptions(),
-          warm_start: bool = True):
+          warm_start: bool = False):
     """[(label, changes, OCPResult)] for one study (see the module docstring)."""
     if name not in STUDIES:
         raise ocp.OCPError(f"study {name!r}: valid are {sorted(STUDIES)}")

@@ -307,13 +307,13 @@ def _is_reference(values) -> bool:
             and values.scheme == "legendre" and values.degree == 3)
 
 
-def path_follower(p: Parameters = Parameters(), speed_m_s: float = 18.0):
+def path_follower(p: Parameters = Parameters(), speed_m_s: float = 13.0):
     """A simple driver for :func:`scenarios.ocp.simulated_guess`: the steer angle tracks the
     kinematic steer L kappa plus feedback on the lateral offset and heading error, through the
     steer-rate limit; the force command holds ``speed_m_s`` [m/s] (proportional)."""
     def controller(s, x, curvature):
         vx, n, xi, delta = x[0], x[3], x[4], x[5]
-        target = p.wheelbase_m * curvature - 0.05 * n - 0.8 * xi
+        target = p.wheelbase_m * curvature - 0.1 * n - 1.0 * xi
         rate = max(-p.steer_rate_limit_rad_s, min(p.steer_rate_limit_rad_s, 4.0 * (target - delta)))
         force = max(p.force_bounds_n[0], min(p.force_bounds_n[1], 3000.0 * (speed_m_s - vx)))
         return [rate, force]

@@ -45,8 +45,6 @@ clipped: a lifted wheel (Fz <= 0) gets no force from the tyre.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from tyre import backend as _backend
@@ -74,6 +72,19 @@ def has_array_coefficients(t) -> bool:
             if hasattr(value, "__dataclass_fields__"):
                 stack.append(value)
     return False
+
+
+def coefficient_backend(*tyres):
+    """The backend for evaluating these tyres at numeric loads: CasADi if a coefficient is a
+    symbol, numpy if one is an array (a batch of tyres), math otherwise."""
+    from tyre import mf87
+    samples = [mf87.backend_sample(t.coefficients) for t in tyres
+               if getattr(t, "coefficients", None) is not None]
+    if any(_backend.is_symbolic(v) for v in samples):
+        return _backend.CASADI
+    if any(isinstance(v, np.ndarray) for v in samples):
+        return _backend.NUMPY
+    return _backend.MATH
 
 
 def tyre_function(t):
@@ -114,8 +125,9 @@ class Model:
 
     def __init__(self, params):
         self.params = params
-        self._array_tyres = (has_array_coefficients(params.tyre_front)
-                             or has_array_coefficients(params.tyre_rear))
+        self._coefficient_backend = coefficient_backend(params.tyre_front, params.tyre_rear)
+        # array or symbolic coefficients: never the math path
+        self._array_tyres = self._coefficient_backend is not _backend.MATH
         self._casadi_function = None
 
     # ------------------------------------------------------------------ layout
@@ -198,7 +210,7 @@ class Model:
     def casadi_rhs(self):
         """casadi.Function("rhs", [x, u], [dx]) on SX symbols."""
         if self._casadi_function is None:
-            if self._array_tyres:
+            if self._coefficient_backend is _backend.NUMPY:
                 raise VehicleError("casadi_rhs() needs scalar tyre coefficients; this model's "
                                    "tyres hold arrays (a batch)")
             x = _ca.SX.sym("x", self.n_states)
@@ -362,5 +374,3 @@ def derivative_at_zero(function, h=1e-4):
     fine = (function(0.5 * h) - function(-0.5 * h)) / h
     return (4.0 * fine - coarse) / 3.0
 
-
-MATH_PI = math.pi

@@ -8,13 +8,18 @@
   method ROS2 of Verwer, Spee, Blom & Hundsdorfer (SIAM J. Sci. Comput. 20, 1999), gamma =
   1 + 1/sqrt(2), second order *for any* approximation of the jacobian (a W-method). The jacobian
   is replaced by the sparse estimate the model gives (``rhs_and_jacobian_estimate``): the
-  slip-ratio channel sum_i (d rhs/d kappa_i)(d kappa_i/d x) with the tyre's slope dFx/dkappa,
-  the brake friction's secant slope, cornering-stiffness terms for vy and r. One small
-  element-wise LU factorisation per step serves both stages, and the stiff wheel-spin modes (eigenvalues of
-  several hundred to 10^4 1/s near standstill) are damped instead of limiting the step. With
-  only the diagonal of that estimate the method dropped to first order in the stiff regime (the
-  wheel speeds lag their quasi-steady values); the coupling through the slip ratio restores the
-  accuracy (measured in tests/vehicle/test_integrators.py). ``"rk4"`` (classical Runge-Kutta) is offered for comparison. The
+  slip-ratio channel sum_i (d rhs/d kappa_i)(d kappa_i/d x) with the tyre's secant slope
+  Fx/kappa (always > 0: a sliding wheel or a vehicle sliding to rest cannot overshoot zero slip
+  speed), the brake friction's secant slope, cornering-stiffness terms for vy and r. One small
+  element-wise LU factorisation per step serves both stages, and the stiff wheel-spin modes
+  (eigenvalues of several hundred to 10^4 1/s near standstill) are damped instead of limiting
+  the step. With only the diagonal of that estimate the method dropped to first order in the
+  stiff regime (the wheel speeds lag their quasi-steady values); the coupling through the slip
+  ratio restores second order (tests/vehicle/test_integrators.py). Measured on a 10-s step steer
+  of the two-track (25 m/s, 0.03 rad): final state within 1.9e-5 / 7.2e-5 / 2.6e-4 (worst
+  component, relative) of a tight reference at dt = 5 / 10 / 20 ms. ``"rk4"`` (classical
+  Runge-Kutta) is offered for comparison; it needs dt of a few ms at road speed and far less
+  near standstill. The
   inputs are held over each step (zero-order hold at the step's start).
 * :func:`simulate_casadi` — the same rhs as a CasADi SX expression in a CasADi integrator
   (CVODES by default, BDF with CasADi's exact jacobian); with an input grid the whole grid runs

@@ -38,8 +38,6 @@ r/delta = (vx/L) / (1 + K vx^2 / L), K = m/L (b/C_af - a/C_ar) (understeer gradi
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy import optimize
 
@@ -47,7 +45,8 @@ from tyre import backend as _backend
 from tyre import mf87
 
 from vehicle.errors import VehicleError
-from vehicle.model import (Model, bounded_guess, derivative_at_zero, path_rates, solve_wheel_loads,
+from vehicle.model import (Model, bounded_guess, derivative_at_zero, path_rates,
+                           solve_wheel_loads,
                            slip_speed, stiffness_estimate, tyre_function)
 
 FORCE_RATIO_MAX = 0.999   # commands beyond the pure-slip peak are held at this fraction of D
@@ -110,7 +109,7 @@ class SingleTrack(Model):
         fz = self.params.static_wheel_loads_n[axle]
         t = self._tyre[axle]
         gamma = self._camber[axle]
-        bk = _backend.NUMPY if self._array_tyres else _backend.MATH
+        bk = self._coefficient_backend
 
         def side_force(alpha):
             return (t(0.0, alpha, fz, gamma, bk)[component]

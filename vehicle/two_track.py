@@ -35,15 +35,14 @@ Corners: i = fl (a, +t_f/2), fr (a, -t_f/2), rl (-b, +t_r/2), rr (-b, -t_r/2) in
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy import optimize
 
 from tyre import backend as _backend
 
 from vehicle.errors import VehicleError
-from vehicle.model import (Model, bounded_guess, path_rates, slip_speed, solve_wheel_loads,
+from vehicle.model import (Model, bounded_guess, path_rates, slip_speed,
+                           solve_wheel_loads,
                            stiffness_estimate, tyre_function, wheel_slips)
 
 CORNERS = ("fl", "fr", "rl", "rr")
@@ -61,6 +60,10 @@ class TwoTrack(Model):
                    "drive_torque_rl_n_m", "drive_torque_rr_n_m",
                    "brake_torque_fl_n_m", "brake_torque_fr_n_m",
                    "brake_torque_rl_n_m", "brake_torque_rr_n_m")
+    # numpy batches: evaluate the wheels that share a tyre in one stacked call (about 25 % faster
+    # at M = 10 000). Off, every case's numbers are the same whatever the batch size (element
+    # by element); on, they can differ in the last bits between batch sizes (SIMD lanes).
+    group_tyre_calls = False
 
     def __init__(self, params, low_speed_m_s=0.5, brake_hold_speed_rad_s=0.05,
                  load_transfer=True, load_transfer_iterations=2, aligning_torque=True):
@@ -90,6 +93,15 @@ class TwoTrack(Model):
         self._tyre_objects = (p.tyre_front,) * 2 + (p.tyre_rear,) * 2
         sf, sr = p.static_wheel_loads_n
         self.static_loads_n = (sf, sf, sr, sr)
+        # the tyres' (C_kappa, C_alpha) per unit load at the static loads: the batch
+        # integrator's jacobian estimate scales them with the load (no per-step load laws)
+        estimate_backend = self._coefficient_backend
+        self._stiffness_per_load = []
+        for i in range(4):
+            t = (p.tyre_front, p.tyre_front, p.tyre_rear, p.tyre_rear)[i]
+            c_kappa, c_alpha = stiffness_estimate(t, self.static_loads_n[i], estimate_backend)
+            self._stiffness_per_load.append((c_kappa / self.static_loads_n[i],
+                                             c_alpha / self.static_loads_n[i]))
         m, h = p.mass_kg, p.cg_height_m
         lon = 0.5 * m * h / L
         h_axis = p.roll_centre_height_front_m + (p.roll_centre_height_rear_m
@@ -162,7 +174,7 @@ class TwoTrack(Model):
         external_x = drag + rolling
 
         def evaluate(loads):
-            if bk is _backend.NUMPY:        # arrays: one tyre call per group of wheels
+            if bk is _backend.NUMPY and self.group_tyre_calls:   # one call per group of wheels
                 forces = self._grouped_forces(kappas, alphas, loads)
             else:                           # floats (four scalar calls are cheapest), CasADi
                 forces = [self._tyres[i](kappas[i], alphas[i], loads[i], self.camber_rad[i],
@@ -216,12 +228,12 @@ class TwoTrack(Model):
             d_vy = 0.0 * vx
             d_r = 0.0 * vx
             for i in range(4):
-                _, c_alpha = stiffness_estimate(self._tyre_objects[i], loads[i], bk)
+                c_alpha = self._stiffness_per_load[i][1] * bk.fmax(loads[i], 0.0)
                 # the tyre's slope dFx/dkappa estimated by the secant F/kappa (the stiffness
                 # BCD at kappa = 0): no extra tyre evaluation; always > 0, so that a sliding
                 # wheel, or a vehicle sliding to rest, cannot overshoot zero slip speed in the
                 # linearly implicit step
-                c_kappa, _ = stiffness_estimate(self._tyre_objects[i], loads[i], bk)
+                c_kappa = self._stiffness_per_load[i][0] * bk.fmax(loads[i], 0.0)
                 has_slip = bk.abs(kappas[i]) > 1e-4
                 slope = bk.where(has_slip, forces[i][0] / bk.where(has_slip, kappas[i], 1.0),
                                  c_kappa)

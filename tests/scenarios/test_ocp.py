@@ -271,3 +271,16 @@ def test_vehicle_adapter_uses_the_project_equations():
     assert derivatives[3] == pytest.approx(22.0 * math.sin(0.05) + 0.3 * math.cos(0.05))
     assert derivatives[4] == pytest.approx(0.4 - 0.04 * expected_ds)
     assert derivatives[5] == 0.2
+
+
+def test_initial_guess_from_a_simulation_reaches_the_same_optimum():
+    """A path-following simulation (scipy, the model's numeric rhs) as the initial guess leads
+    to the optimum the benchmark's constant guess reaches."""
+    problem = vd_ocp_1.problem(intervals=30)
+    simulated = ocp.simulated_guess(problem, vd_ocp_1.path_follower())
+    offset = np.asarray(simulated.initial_guess["lateral_offset_m"])
+    assert offset.shape == (31,) and np.abs(offset).max() < 3.0       # it follows the road
+    a = ocp.solve(problem)
+    b = ocp.solve(simulated)
+    assert a.success and b.success, (a.report(), b.report())
+    assert b.manoeuvre_time_s == pytest.approx(a.manoeuvre_time_s, rel=1e-7)

@@ -40,7 +40,7 @@ def test_out_of_range_inputs_raise(paper_tyre):
         paper_tyre.fy0(np.array(["a"]), 4000.0)
 
 
-def test_derived_quantities_need_a_wheel_on_the_ground(paper_tyre):
+def test_derived_quantities_need_a_wheel_on_the_ground(paper_tyre, tmp_path):
     for method in (paper_tyre.cornering_stiffness, paper_tyre.side_friction_coefficient,
                    paper_tyre.peak_slip_ratio):
         with pytest.raises(tyre.TyreError, match=r"wheel load fz = 0.0 N.*\[1, 12000\] N"):
@@ -48,7 +48,7 @@ def test_derived_quantities_need_a_wheel_on_the_ground(paper_tyre):
     with pytest.raises(tyre.TyreError, match="wheel load fz"):
         paper_tyre.pneumatic_trail(0.1, np.array([4000.0, -10.0]))
     with pytest.raises(tyre.TyreError, match="batch of tyres"):
-        paper_tyre.variant(peak=np.array([1.0, 0.9])).save("/tmp/never_written.toml")
+        paper_tyre.variant(peak=np.array([1.0, 0.9])).save(tmp_path / "batch.toml")
 
 
 def _paper_dict():

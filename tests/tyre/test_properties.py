@@ -107,3 +107,14 @@ def test_variant_scales_exactly_its_quantities(cornering, longitudinal, aligning
         assert math.isclose(B1 * C1 * D1, k_factor * B0 * C0 * D0, rel_tol=1e-13)
         assert math.isclose(D1, d_factor * D0, rel_tol=1e-13)
         assert C1 == C0 and E1 == E0
+
+
+@SETTINGS
+@given(st.floats(-1.0, 0.5), st.floats(-1.0, 1.0), loads, cambers)
+def test_continuous_where_the_lateral_slip_vanishes_with_camber(kappa, side, fz, gamma):
+    """With camber the lateral slip vanishes at alpha = -dSh_y (alpha_y = 0): continuous there."""
+    alpha0 = -C.side_force.a9 * gamma
+    h = 1e-9 * (1.0 if side >= 0 else -1.0)
+    at = np.array(T.forces(kappa, alpha0, fz, gamma))
+    near = np.array(T.forces(kappa, alpha0 + h, fz, gamma))
+    assert np.all(np.abs(near - at) < 1e-3)
