@@ -24,18 +24,22 @@ REPEATS = 3
 
 def _measure(label, options):
     built = ocp.build(vd_ocp_1.problem(intervals=150), options)
-    times, result = [], None
+    times, cpu, result = [], [], None
     for _ in range(REPEATS):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result = ocp.solve(built)
         times.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
     median = statistics.median(times)
+    median_cpu = statistics.median(cpu)
     error = result.manoeuvre_time_s / vd_ocp_1.REFERENCE_TIME_S - 1.0
     print(f"{label:<34} build {built.build_time_s:6.2f} s | solve median {median:6.3f} s "
-          f"(min {min(times):.3f}, max {max(times):.3f}) | {result.iterations:3d} iterations | "
+          f"(min {min(times):.3f}, max {max(times):.3f}; CPU {median_cpu:.3f}) | "
+          f"{result.iterations:3d} iterations | "
           f"T = {result.manoeuvre_time_s:.6f} s ({error * 100:+.4f} % vs 6.1239) | "
           f"J = {result.objective_s:.6f} s | {result.status}")
-    print(f"{'':<34} ratio solve/target {median / TARGET_SOLVE_S:5.2f}  "
+    print(f"{'':<34} ratio solve/target {median / TARGET_SOLVE_S:5.2f} wall, "
+          f"{median_cpu / TARGET_SOLVE_S:5.2f} CPU time "
           f"(target < 1: {'met' if median < TARGET_SOLVE_S else 'NOT met'}); "
           f"|T error|/tolerance {abs(error) / TOLERANCE_T:5.2f} "
           f"({'met' if abs(error) < TOLERANCE_T else 'NOT met'}); "

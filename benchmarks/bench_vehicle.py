@@ -92,7 +92,11 @@ def batch_throughput():
     m, x0, force = _setup()
     print(f"batch ROS2 at dt = {BATCH_DT} s, step steer; steer angles spread over "
           f"[0.01, {STEER}] rad across the cases")
-    for M in (1, 100, 10000):
+    grouped = vehicle.two_track(vehicle.load("midsize_sedan"))
+    grouped.group_tyre_calls = True
+    for M, m in ((1, m), (100, m), (10000, m), (10000, grouped)):
+        if m is grouped:
+            print("  with group_tyre_calls = True (the wheels sharing a tyre in one call):")
         t_end = BATCH_T_END[M]
         steers = np.linspace(0.01, STEER, M) if M > 1 else np.array([STEER])
         X0 = np.repeat(x0[:, None], M, axis=1)

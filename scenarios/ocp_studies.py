@@ -1,10 +1,12 @@
 """Studies on the VD-OCP-1 corner: how the tyre's coefficients change the minimum time and the line.
 
 Each study solves the benchmark problem (shared/bench/VD-OCP-1.md) for a list of values of one
-parameter, each from the benchmark's own cold initial guess, and overlays the results. (A warm
-start from the neighbouring optimum is available but worse with IPOPT: a primal-only guess with
-the default barrier start took 600-1500 iterations and once ended in a different local optimum,
-T = 6.7538 s instead of 6.7495 s at mu = 0.8 — the corner has several local minima.)
+parameter, each from the benchmark's own cold initial guess, and overlays the results. The
+corner has several local minima: at mu = 0.8 the cold start ends at T = 6.75379 s, a warm start
+from the mu = 1 optimum at 6.74947 s (0.06 % better), a warm start from the mu = 0.6 optimum at
+6.7538 s after 1468 iterations. Warm starts (``warm_start=True``, primal guess only, IPOPT's
+default barrier start) are therefore off by default: their iteration counts were erratic
+(40 to 1500).
 
 * ``variants`` — the benchmark's section 7: mu = 0.8, (C = 1.3, E = 0), B = 6, with the reference;
 * ``mu`` (friction coefficient, D = mu Fz), ``B`` (stiffness factor: the cornering stiffness

@@ -46,6 +46,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from scenarios.errors import ScenarioError
+from scenarios.registry import MODEL, Parameter, ScenarioResult, scenario
 
 STANDARD_GRAVITY_M_S2 = 9.80665   # ISO 80000-3; converts rad/(m/s^2) to deg/g
 DEG = 180.0 / math.pi
@@ -476,21 +477,27 @@ def sensitivities(vehicle_name="midsize_sedan", model="single_track",
     return SensitivityResult(quantities, factors, metrics, derivs, normalised)
 
 
+_LEGEND = {"understeer_gradient_deg_per_g": "understeer gradient (deg/g)",
+           "yaw_rate_gain_1_per_s": "yaw-rate gain (1/s)",
+           "max_lateral_acceleration_m_s2": "maximum lateral acceleration (m/s²)"}
+
+
 def bar_chart(result: SensitivityResult, path=None, title=None):
     """Grouped bars of the normalised sensitivities (one group per tyre quantity)."""
     import matplotlib
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(8.5, 4.5))
+    fig, ax = plt.subplots(figsize=(11.0, 5.0))
     names = list(result.normalised)
     width = 0.8 / len(names)
     x = np.arange(len(result.quantities))
     for i, name in enumerate(names):
         ax.bar(x + (i - (len(names) - 1) / 2) * width, result.normalised[name], width,
-               label=name.replace("_", " "))
+               label=_LEGEND.get(name, name.replace("_", " ")))
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_xticks(x)
-    ax.set_xticklabels([q.replace(".", "\n").replace("_", " ") for q in result.quantities])
+    ax.set_xticklabels([q.replace(".", "\n").replace("_", "\n") for q in result.quantities],
+                       fontsize=8)
     ax.set_ylabel("normalised sensitivity d ln(metric) / d ln(factor) [-]")
     ax.set_xlabel("tyre quantity (factor on the coefficients)")
     ax.set_title(title or "Which tyre quantity matters most (steady-state cornering)")
@@ -500,3 +507,45 @@ def bar_chart(result: SensitivityResult, path=None, title=None):
     if path is not None:
         fig.savefig(path, dpi=110)
     return fig
+
+
+# --------------------------------------------------------------------------------------------
+# Gallery scenario
+
+GALLERY_QUANTITIES = ("front.cornering_stiffness", "rear.cornering_stiffness", "front.peak",
+                      "rear.peak", "front.shape", "rear.shape", "front.curvature",
+                      "rear.curvature")
+
+
+@scenario("steady_state_sensitivity",
+          "exact sensitivities (CasADi, implicit function theorem) of the understeer gradient, "
+          "yaw-rate gain and maximum lateral acceleration to the tyres' typifying quantities",
+          parameters=(Parameter("model", "single_track", "-", "vehicle model",
+                                choices=("single_track", "two_track")),
+                      Parameter("speed_m_s", 80.0 / 3.6, "m/s", "steady-state speed", low=5.0,
+                                high=60.0),
+                      Parameter("reference_lateral_acceleration_m_s2", 1.0, "m/s^2",
+                                "where the linear-range metrics are taken", low=0.05,
+                                high=6.0)))
+def steady_state_sensitivity(setup, parameters):
+    p = setup.parameters()
+    result = sensitivities(p, parameters.model, GALLERY_QUANTITIES,
+                           speed_m_s=parameters.speed_m_s,
+                           reference_lateral_acceleration_m_s2=
+                           parameters.reference_lateral_acceleration_m_s2)
+    fig = bar_chart(result, title=f"Normalised sensitivities of steady-state cornering: "
+                                  f"{p.name}, {parameters.model}, "
+                                  f"{parameters.speed_m_s * 3.6:.0f} km/h")
+    metrics = {k: (v if math.isfinite(v) else None) for k, v in result.metrics.items()}
+    for name, values in result.normalised.items():
+        finite = np.where(np.isfinite(values), np.abs(values), -1.0)
+        metrics[f"most_influential_quantity_on_{name}"] = (
+            result.quantities[int(np.argmax(finite))] if np.any(finite >= 0) else None)
+    columns = {"quantity": np.array(result.quantities)}
+    for name in result.derivatives:
+        columns[f"d_{name}_per_factor"] = result.derivatives[name]
+        columns[f"normalised_{name}"] = result.normalised[name]
+    return ScenarioResult(metrics=metrics, columns=columns, figure=fig,
+                          notes=["normalised sensitivity = d ln(metric) / d ln(factor) at "
+                                 "factor 1; NaN for the maximum lateral acceleration where the "
+                                 "steady-state branch ends without a smooth fold"])

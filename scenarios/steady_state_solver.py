@@ -289,7 +289,6 @@ class SteadyStateSolver:
         """ISO 4138 constant speed: steer rises; continuation in steer up to the peak of a_y."""
         if speed_m_s <= 0:
             raise ScenarioError(f"speed {speed_m_s:g} m/s must be positive")
-        ay_row = None
 
         def parameter_of(steer):
             return (speed_m_s, steer)

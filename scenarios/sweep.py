@@ -822,7 +822,7 @@ def plot(table: SweepTable, path=None, metrics=None, title: str | None = None):
             ax.set_xlabel("input value (factor or SI)")
             ax.set_ylabel(label)
             ax.legend(fontsize=7)
-        ax.set_title(metric.replace("_", " "))
+        ax.set_title(_label(metric))
         ax.grid(True, alpha=0.3)
     fig.suptitle(title or f"sweep: {len(table)} cases, {int((~ok).sum())} failed")
     fig.tight_layout()
@@ -1054,6 +1054,107 @@ def _initial_straight_running(model, nominal_model, speed, m):
     return x0, np.broadcast_to(force, (m,)).copy()
 
 
+def steer_for_lateral_acceleration(model, x0, force, speed, target, levels=2,
+                                   tolerance=1e-9, iterations=25):
+    """Road-wheel steer angle (M,) of the steady turn at lateral acceleration ``target`` and
+    constant speed, for a batch model (array tyres): the steady-state equations of
+    :mod:`scenarios.sensitivity` (dynamic states, steer, force command; rhs = 0, speed = V,
+    a_y = target with a_y = dv_y/dt + v_x r) solved by damped Newton with a forward-difference
+    jacobian on the numpy rhs (one call per column for all cases), by natural continuation in
+    ``levels`` steps from straight running. A case fails ("unreachable target") where Newton
+    does not converge or det of the jacobian changes sign (the branch turned). Returns (steer,
+    ok, reason)."""
+    n = model.n_states
+    m = x0.shape[1]
+    dynamic = [model.state_names.index(name) for name in model.dynamic_state_names]
+    ivx, ivy, ir = (model.state_names.index(k) for k in ("vx_m_s", "vy_m_s", "yaw_rate_rad_s"))
+    nd = len(dynamic)
+    nz = nd + 2
+
+    limit = float(model.params.max_steer_rad)
+
+    def residual(z, a):
+        x = np.zeros((n, m))
+        x[dynamic] = z[:nd]
+        outside = ~(np.abs(z[nd]) <= limit)      # beyond the steering's reach (or NaN)
+        u = np.asarray(model.control(np.where(outside, 0.0, z[nd]), z[nd + 1]), float)
+        with np.errstate(all="ignore"):
+            dx = np.asarray(model.rhs(x, u), float)
+            speed_now = np.hypot(x[ivx], x[ivy])
+            ay = dx[ivy] + x[ivx] * x[ir]
+        g = np.vstack([dx[dynamic], speed_now - speed, ay - a])
+        g[:, outside] = np.inf
+        return g
+
+    def jacobian(z, g, a):
+        J = np.empty((m, nz, nz))
+        for j in range(nz):
+            h = 1e-7 * np.maximum(1.0, np.abs(z[j]))
+            trial = z.copy()
+            trial[j] += h
+            J[:, :, j] = ((residual(trial, a) - g) / h).T
+        return J
+
+    z = np.zeros((nz, m))
+    z[:nd] = x0[dynamic]
+    z[nd + 1] = force
+    ok = np.ones(m, bool)
+    reason = np.full(m, "", dtype=object)
+    sign0 = None
+    L = model.params.wheelbase_m
+    for level in np.linspace(0.0, float(target), levels + 1)[1:]:
+        z[nd] = np.where(z[nd] == 0.0, L * level / speed ** 2, z[nd])
+        z[ir] = np.where(z[ir] == 0.0, level / speed, z[ir])
+        g = residual(z, level)
+        norm = np.abs(g).max(axis=0)
+        norm[~np.isfinite(norm)] = np.inf
+        J = jacobian(z, g, level)
+        for _ in range(iterations):
+            active = ok & (norm > tolerance)
+            if not active.any():
+                break
+            with np.errstate(all="ignore"):
+                bad = ~np.all(np.isfinite(J.reshape(m, -1)), axis=1)
+                safe = np.where(bad[:, None, None], np.eye(nz), J)
+                try:
+                    step = np.linalg.solve(safe, -g.T[..., None])[..., 0].T
+                except np.linalg.LinAlgError:
+                    step = np.stack([np.linalg.lstsq(safe[i], -g[:, i], rcond=None)[0]
+                                     for i in range(m)], axis=1)
+            step[:, ~active | bad] = 0.0
+            step[~np.isfinite(step)] = 0.0
+            scale = np.ones(m)
+            accepted = ~active | bad
+            for _ in range(10):
+                trial = z + scale * step
+                g_t = residual(trial, level)
+                n_t = np.abs(g_t).max(axis=0)
+                n_t[~np.isfinite(n_t)] = np.inf
+                better = ~accepted & ((n_t < (1 - 1e-4 * scale) * norm) | (n_t < tolerance))
+                z[:, better] = trial[:, better]
+                norm[better] = n_t[better]
+                accepted |= better
+                if accepted.all():
+                    break
+                scale = np.where(accepted, scale, 0.5 * scale)
+            if not (accepted & active & ~bad).any():
+                break
+            g = residual(z, level)
+            J = jacobian(z, g, level)
+        with np.errstate(all="ignore"):
+            sign = np.sign(np.linalg.det(J))
+        if sign0 is None:
+            sign0 = sign
+        converged = norm <= 10 * tolerance
+        lost = ok & ~converged
+        reason[lost] = (f"unreachable target: no steady state at lateral acceleration "
+                        f"{level:g} m/s^2 (Newton did not converge)")
+        turned = ok & converged & (sign != sign0)
+        reason[turned] = f"unreachable target: the steady-state branch turns before {level:g} m/s^2"
+        ok &= converged & (sign == sign0)
+    return z[nd], ok, reason.astype(str)
+
+
 def step_steer_group(p, front, rear, part, spec):
     """Step steer of one group of cases (shared vehicle parameters), all in one batch."""
     import vehicle
@@ -1061,16 +1162,14 @@ def step_steer_group(p, front, rear, part, spec):
     s = spec.settings
     m = len(next(iter(part.values())))
     speed = s["speed_m_s"]
-    quantities = tuple(k for k in part if k.partition(".")[0] in TYRE_TARGETS)
-    equations = sensitivity.cached_equations(p, spec.model, quantities, speed)
-    theta = (np.stack([np.asarray(part[q], float) for q in quantities]) if quantities
-             else np.ones((1, m)))
-    z, ok, reason = equations.solve(s["lateral_acceleration_m_s2"], theta)
-    steer = np.where(ok, z[equations.steer_index], 0.0)
     batch = p.with_tyres(front=apply_factors(p.tyre_front, front),
                          rear=apply_factors(p.tyre_rear, rear))
     model = sensitivity.build_model(batch, spec.model)
-    x0, force = _initial_straight_running(model, equations.numeric_model, speed, m)
+    nominal = sensitivity.build_model(p, spec.model)
+    x0, force = _initial_straight_running(model, nominal, speed, m)
+    steer, ok, reason = steer_for_lateral_acceleration(model, x0, force, speed,
+                                                       s["lateral_acceleration_m_s2"])
+    steer = np.where(ok, steer, 0.0)
     t0, ramp = s["steer_start_s"], s["ramp_duration_s"]
 
     dt = s["time_step_s"] or DEFAULT_TIME_STEP_S

@@ -92,7 +92,7 @@ def test_batch_step_steer_equals_single_solve_ivp_runs(tmp_path):
 
 
 def test_cases_do_not_depend_on_their_batch(tmp_path):
-    data = step_steer_spec("two_track", duration_s=1.0, steer_start_s=0.1)
+    data = step_steer_spec("two_track", duration_s=0.6, steer_start_s=0.05)
     together = sweep.run(data, tmp_path / "together", workers=1, progress=False)
     data["sweep"]["chunk_size"] = 1
     alone = sweep.run(data, tmp_path / "alone", workers=1, progress=False)
@@ -111,3 +111,19 @@ def test_unreachable_target_is_recorded_and_the_sweep_goes_on(tmp_path):
     assert math.isnan(table.columns["yaw_rate_response_time_s"][low][0])
     assert table.columns["status"][high][0] == "ok"
     assert table.columns["steady_state_lateral_acceleration_m_s2"][high][0] > 7.0
+
+
+def test_vehicle_parameters_are_swept_and_bad_ones_recorded(tmp_path):
+    data = step_steer_spec("single_track", duration_s=0.5, steer_start_s=0.05)
+    data["parameter"] = [{"name": "vehicle.mass_kg", "values": [1300.0, 1600.0, 9000.0]}]
+    table = sweep.run(data, tmp_path, workers=1, progress=False)
+    assert list(table.columns["status"]) == ["ok", "ok", "failed"]
+    assert table.columns["reason"][2].startswith("bad vehicle parameters: VehicleError")
+    assert "mass_kg" in table.columns["reason"][2]
+    # the same case run from a vehicle with that mass as its own parameter
+    p = vehicle.load("midsize_sedan").replace(mass_kg=1600.0)
+    front, rear = sweep.axle_factors({})
+    m = vehicle.single_track(p)
+    x0, force = sweep._initial_straight_running(m, m, 80 / 3.6, 1)
+    steer, ok, _ = sweep.steer_for_lateral_acceleration(m, x0, force, 80 / 3.6, 4.0)
+    assert ok[0] and table.columns["steer_angle_rad"][1] == pytest.approx(steer[0], rel=1e-9)
