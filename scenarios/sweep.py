@@ -40,6 +40,15 @@ the side force at every load); or a coefficient such as ``side_force.a3``
 coefficient). ``vehicle.FIELD`` sets a field of ``vehicle.VehicleParameters`` to the value (SI, the
 field's own unit); cases sharing vehicle values are integrated as one batch.
 
+Scenarios: ``step_steer`` (:class:`StepSteerSettings`; ISO 7401 metrics such as
+``yaw_rate_response_time_s``, ``yaw_rate_overshoot_ratio``, ``yaw_rate_gain_1_per_s``, the same for
+lateral acceleration), ``steady_state`` (:class:`SteadyStateSettings`;
+``understeer_gradient_deg_per_g``, ``yaw_rate_gain_1_per_s``, ``sideslip_gradient_deg_per_g``,
+``max_lateral_acceleration_m_s2``, ``characteristic_speed_m_s`` / ``critical_speed_m_s``). A custom
+scenario ``"package.module:function"`` is called as ``function(inputs, spec)`` with inputs a dict
+parameter name -> (M,) array (one chunk) and returns a dict of (M,) metric arrays, optionally with
+``"failure"``: (M,) reasons ("" for a good case). Example specs: scenarios/data/*.toml.
+
 Output in DIR: ``table.csv`` (columns: case, the swept inputs, the metrics with units in their
 names, status ``ok``/``failed``, reason), ``table.npz`` (the same columns as numpy arrays; Parquet is
 not written because pyarrow is not installed), ``chunks/chunk_NNNNN.npz`` (one file per finished

@@ -87,6 +87,13 @@ class CombinedSlip:
       (eqs. 23-24), monotone in between, smooth (p = 2 is a rational function of the slips).
       The paper derives eps_d from measurements (Figs. 17-18); centre 1 places the transition
       at the peak of the normalized basic curves, where partial gives way to total sliding.
+    * ``zero_slip_smoothing`` (epsilon, in units of the normalized slip sigma*; default 0, the
+      exact model): the direction of the force, sigma*/|sigma*|, has no second derivative at
+      zero slip, so an exact Hessian there is undefined (CasADi returns NaN). With epsilon > 0
+      |sigma*| is replaced by sqrt(|sigma*|^2 + epsilon^2): the forces become twice
+      differentiable everywhere, the slopes at zero slip stay those of eqs. (21)-(22), and pure
+      slip is reproduced to a relative 0.5 (epsilon/sigma*)^2. For optimal control
+      (IPOPT with exact Hessians) 1e-3 is a good width.
     """
 
     longitudinal_force_sensitivity_per_n: float = 2.5e-5
@@ -94,6 +101,7 @@ class CombinedSlip:
     longitudinal_carcass_stiffness_n_per_m: float = 400e3
     direction_factor_centre: float = 1.0
     direction_factor_exponent: float = 2.0
+    zero_slip_smoothing: float = 0.0
 
     @property
     def carcass_compliance_difference_m_per_n(self):
@@ -171,6 +179,7 @@ _COMBINED_KEYS = {  # file key -> (field, SI factor given the scales)
     "longitudinal_carcass_stiffness_n_per_m": ("longitudinal_carcass_stiffness_n_per_m", 1.0),
     "direction_factor_centre": ("direction_factor_centre", 1.0),
     "direction_factor_exponent": ("direction_factor_exponent", 1.0),
+    "zero_slip_smoothing": ("zero_slip_smoothing", 1.0),
 }
 
 
@@ -269,6 +278,7 @@ def to_dict(c: MF87Coefficients, units: dict | None = None) -> dict:
         "longitudinal_carcass_stiffness_kn_per_m": cs.longitudinal_carcass_stiffness_n_per_m / 1e3,
         "direction_factor_centre": cs.direction_factor_centre,
         "direction_factor_exponent": cs.direction_factor_exponent,
+        "zero_slip_smoothing": cs.zero_slip_smoothing,
     }
     data["validity"] = {"load_min": c.validity.load_min_n / s["load"],
                         "load_max": c.validity.load_max_n / s["load"],
@@ -337,6 +347,9 @@ def check(c: MF87Coefficients, where: str = "coefficients") -> None:
                  "direction_factor_centre", "direction_factor_exponent"):
         if not getattr(cs, name) > 0:
             raise TyreError(f"{where}: [combined] {name} = {getattr(cs, name)}; expected > 0")
+    if not cs.zero_slip_smoothing >= 0:
+        raise TyreError(f"{where}: [combined] zero_slip_smoothing = {cs.zero_slip_smoothing}; "
+                        f"expected >= 0 (0 is the exact model)")
     if not cs.longitudinal_force_sensitivity_per_n >= 0:
         raise TyreError(f"{where}: [combined] beta = {cs.longitudinal_force_sensitivity_per_n} "
                         f"1/N; expected >= 0")

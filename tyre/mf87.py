@@ -169,6 +169,8 @@ def direction_factor(c: MF87Coefficients, n2, d2, sigma_xm, sigma_ym, bk=None):
 # Guards the divisions whose numerator vanishes with the denominator (zero slip, zero force):
 # x / fmax(y, _TINY) equals x / y wherever y > 0 and gives 0 where x = y = 0.
 _TINY = 1e-300
+# Floor of the squared normalized slip n^2 (see forces): slips below 1e-100 count as zero slip.
+_N2_FLOOR = 1e-200
 
 
 class CombinedLaws(NamedTuple):
@@ -221,7 +223,14 @@ def forces(c: MF87Coefficients, kappa, alpha, fz, gamma=0.0, bk=None, laws=None)
     cos_scaled = 1.0 - tau * tau               # cos(alpha_y) (1 + tau^2) >= 0 for |alpha_y| <= pi/2
     nx = kappa * cos_scaled * (1.0 / sigma_xm)  # -sigma_x* times the scale
     ny = tau * (2.0 / sigma_ym)                # -sigma_y* times the scale
-    n2 = nx * nx + ny * ny
+    # floored, so that at exactly zero slip sqrt and the power in eps_d have finite derivatives
+    # (CasADi's jacobian there is then the small-slip one, eqs. 21-22); no value changes, since
+    # the direction cosines below are exactly 0 wherever the floor acts
+    # (CombinedSlip.zero_slip_smoothing = epsilon > 0 rounds the cone at zero slip: |sigma*|
+    # becomes sqrt(|sigma*|^2 + epsilon^2), twice differentiable, for exact Hessians)
+    smoothing2 = c.combined.zero_slip_smoothing ** 2
+    n2_exact = nx * nx + ny * ny
+    n2 = bk.fmax(n2_exact + smoothing2, _N2_FLOOR)
     n = bk.sqrt(n2)
     d = (1.0 + kappa) * cos_scaled
     inverse_n = 1.0 / bk.fmax(n, _TINY)
@@ -236,12 +245,16 @@ def forces(c: MF87Coefficients, kappa, alpha, fz, gamma=0.0, bk=None, laws=None)
     fy_basic = curve(alpha_eq, By, Cy, Dy, Ey, bk=bk)
 
     # direction factor, eqs. (25)-(26), on the direction only: the magnitude is that of eq. (20)
-    eps_d = direction_factor(c, n2, d * d, sigma_xm, sigma_ym, bk)
+    eps_d = direction_factor(c, n2_exact, d * d, sigma_xm, sigma_ym, bk)
     ax = cx * fx_basic
     ay = cy * fy_basic
     ax2 = ax * ax
     ay2 = ay * ay
-    scale = bk.sqrt((ax2 + ay2) / bk.fmax(ax2 + eps_d * eps_d * ay2, _TINY))
+    # the magnitude of eq. (20) over that of the eps_d-directed force; 1 at zero slip. With
+    # smoothing, the term (epsilon/|sigma*|)^2 (fx_basic^2 + fy_basic^2) keeps both sums apart
+    # from zero, so the ratio is smooth at zero slip too (it vanishes for epsilon = 0).
+    rounding = smoothing2 / n2 * (fx_basic * fx_basic + fy_basic * fy_basic) + _TINY
+    scale = bk.sqrt((ax2 + ay2 + rounding) / (ax2 + eps_d * eps_d * ay2 + rounding))
 
     fx = scale * ax                                                      # eq. (25)
     # eq. (27): the side-force curve stiffens under braking, B' = B (1 - beta Fx)
