@@ -45,20 +45,39 @@ def slope(x, B, C, D, E, Sh=0.0, bk=None):
     return D * bk.cos(C * bk.atan(bphi)) * C * dbphi / (1.0 + bphi * bphi)
 
 
-def peak_argument(C, E, bk=None, iterations: int = 8):
+def peak_argument(C, E, bk=None, iterations: int = 3):
     """u = B x at the peak of the curve without shifts: (1-E) u + E arctan(u) = tan(pi/(2C)).
 
-    The curve peaks where C arctan(B phi) = pi/2, which exists for C > 1; for E < 1 the left side
-    is strictly increasing in u and convex or concave on u > 0, so Newton's method converges
-    monotonically after its first step from any start. A fixed number of steps keeps the
-    function free of value branches (it serves CasADi as well); 7 steps reach machine precision
-    (relative 1e-15) for 1.02 <= C <= 2.4 and -10 <= E <= 0.99 (checked against 60 steps), 8 are
-    taken.
+    The curve peaks where C arctan(B phi) = pi/2, which exists for C > 1 and E < 1. Branch-free
+    (it serves CasADi as well): a closed-form starting guess, then a fixed number of steps.
+
+    * **Guess.** arctan(u) is replaced by the rational function alpha u / (1 + gamma u) that
+      equals it at u = 0, at u = t = tan(pi/(2C)) (the root for E = 0) and as u -> inf
+      (alpha/gamma = pi/2); the equation becomes the quadratic A u^2 + b u - t = 0 with
+      A = (1-E) gamma > 0, b = 1 - t gamma + E (alpha - 1), whose positive root is taken in the
+      form 2t / (b + sqrt(b^2 + 4 A t)) (no cancellation for b > 0). Exact for E = 0; relative
+      error at most 0.21 over 1.02 <= C <= 2.4, -10 <= E <= 0.99 (largest at E = -10).
+    * **Steps.** With f(u) = (1-E) u + E arctan(u) - t, f' = (1 + (1-E) u^2)/(1 + u^2) (as
+      1 - E + E = 1) and f'' = -2 E u / (1 + u^2)^2: Halley's method (cubic convergence) for
+      all steps but the last, which is a Newton step. With the default 3 steps (Halley, Halley,
+      Newton) the relative error is below 2e-15 (a few units in the last place) over that range
+      of C and E: checked against 60 Newton steps in tests/tyre/test_peak_argument.py. The
+      earlier plain Newton iteration from u = t needed 7 steps for the same accuracy.
     """
     bk = bk or _backend.select(C, E)
-    target = bk.tan(0.5 * bk.pi / C)
-    u = target  # exact for E = 0
-    for _ in range(iterations):
-        f = (1.0 - E) * u + E * bk.atan(u) - target
-        u = u - f / ((1.0 - E) + E / (1.0 + u * u))
+    half_pi = 0.5 * bk.pi
+    target = bk.tan(half_pi / C)                     # t; a plain number when C is one
+    atan_target = bk.atan(target)
+    gamma = atan_target / (target * (half_pi - atan_target))
+    one_minus_E = 1.0 - E
+    b = (1.0 - target * gamma) + E * (half_pi * gamma - 1.0)
+    u = (2.0 * target) / (b + bk.sqrt(b * b + (4.0 * target * gamma) * one_minus_E))
+    for step in range(iterations):
+        uu = u * u
+        slope_scaled = 1.0 + one_minus_E * uu        # f'(u) (1 + u^2)
+        ratio = (one_minus_E * u + E * bk.atan(u) - target) / slope_scaled
+        newton = ratio * (1.0 + uu)                  # f / f'
+        if step < iterations - 1:                    # Halley: f/f' / (1 - f f''/(2 f'^2))
+            newton = newton / (1.0 + (E * u) * ratio / slope_scaled)
+        u = u - newton
     return u

@@ -127,3 +127,17 @@ def test_vehicle_parameters_are_swept_and_bad_ones_recorded(tmp_path):
     x0, force = sweep._initial_straight_running(m, m, 80 / 3.6, 1)
     steer, ok, _ = sweep.steer_for_lateral_acceleration(m, x0, force, 80 / 3.6, 4.0)
     assert ok[0] and table.columns["steer_angle_rad"][1] == pytest.approx(steer[0], rel=1e-9)
+
+
+def test_vehicle_sweep_local_processes_equal_dask(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    data = step_steer_spec("single_track", duration_s=0.5, steer_start_s=0.05)
+    data["sweep"]["chunk_size"] = 2
+    local = sweep.run(data, tmp_path / "local", workers=2, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        remote = sweep.run(data, tmp_path / "dask", scheduler=cluster.scheduler_address,
+                           progress=False)
+    assert not local.failed().any()
+    assert (tmp_path / "dask" / "table.csv").read_bytes() == \
+        (tmp_path / "local" / "table.csv").read_bytes()
