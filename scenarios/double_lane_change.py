@@ -120,7 +120,7 @@ def planned_line(track, width_m, front_m, rear_m, margin_m, run_out_m=20.0,
         row = np.zeros(n)
         row[k] = 1.0
         rows.append(row), lower.append(centre1), upper.append(centre1)
-    for k in (n - 1, n - 2):                         # leaves straight
+    for k in np.nonzero(x >= edges[-1] + 5.0)[0]:  # straight from 5 m after the exit
         row = np.zeros(n)
         row[k], row[k - 1] = 1.0, -1.0
         rows.append(row), lower.append(0.0), upper.append(0.0)
@@ -291,23 +291,24 @@ def passes(m, params, p, track, reference, geometry, speed_m_s):
         return False
 
 
-def max_passing_speed(m, params, p, track, reference, geometry):
-    """Bisection on the entry speed in [search_low, search_high] to search_tolerance: the
-    highest speed found passing (None if the low end fails, the high end if it passes). The
-    bisection assumes one pass/fail boundary; (speed, passed) of every run are returned."""
+def bisect_speed(passing, low_m_s, high_m_s, tolerance_m_s):
+    """Bisection on the entry speed in [low, high] to tolerance: the highest speed found for
+    which passing(speed) is true (None if the low end fails, the high end if it passes),
+    within tolerance below the boundary. It assumes one pass/fail boundary; (speed, passed) of
+    every run are returned with it."""
     runs = []
 
     def check(speed):
-        ok = passes(m, params, p, track, reference, geometry, speed)
+        ok = bool(passing(speed))
         runs.append((speed, ok))
         return ok
 
-    low, high = p.search_low_m_s, p.search_high_m_s
+    low, high = low_m_s, high_m_s
     if not check(low):
         return None, runs
     if check(high):
         return high, runs
-    while high - low > p.search_tolerance_m_s:
+    while high - low > tolerance_m_s:
         middle = 0.5 * (low + high)
         if check(middle):
             low = middle
@@ -327,9 +328,9 @@ def max_passing_speed(m, params, p, track, reference, geometry):
               Parameter("path", "planned", "-",
                         "driver's line: planned (smoothest through the lane) or lane centres",
                         choices=("planned", "centres")),
-              Parameter("path_margin_m", 0.1, "m",
+              Parameter("path_margin_m", 0.05, "m",
                         "clearance of the planned line's body to the lane boundaries", 0.0, 0.5),
-              Parameter("path_peak_weight", 1.0, "-",
+              Parameter("path_peak_weight", 0.0, "-",
                         "weight of the peak curvature against its integral square in the "
                         "planned line (0: least integral square only)", 0.0, 100.0),
               Parameter("first_turn", "left", "-", "direction of the first lane change",
@@ -338,7 +339,8 @@ def max_passing_speed(m, params, p, track, reference, geometry):
                         "coast (throttle released at entry, ISO 3888-2 Annex A) or hold the "
                         "speed", choices=("coast", "hold")),
               Parameter("steering_ratio", 16.0, "-",
-                        "steering-wheel to road-wheel angle ratio (for the metric only)",
+                        "steering-wheel to road-wheel angle ratio, for the metric only (passenger "
+                        "cars 14-18; engineering estimate)",
                         1.0, 40.0),
               Parameter("run_up_m", 30.0, "m", "straight running before the course", 5.0, 200.0),
               Parameter("sample_time_s", 0.005, "s", "output sample interval", 0.0005, 0.05),
@@ -384,7 +386,9 @@ def double_lane_change(setup, p):
     }
     notes = []
     if p.search_max_speed:
-        best, runs = max_passing_speed(m, params, p, track, reference, geometry)
+        best, runs = bisect_speed(
+            lambda speed: passes(m, params, p, track, reference, geometry, speed),
+            p.search_low_m_s, p.search_high_m_s, p.search_tolerance_m_s)
         metrics["max_passing_speed_m_s"] = best
         metrics["max_passing_speed_km_h"] = None if best is None else best * 3.6
         metrics["search_runs_count"] = len(runs)
@@ -394,7 +398,8 @@ def double_lane_change(setup, p):
     outlines = [np.vstack([c, c[:1]]) for c in corners[in_course][::every]]
     x_ref = np.linspace(track["edges"][0] - 5, track["edges"][-1] + 5, 400)
     title = (f"Double lane change (ISO 3888-2), {getattr(params, 'name', '')}, {m.name}, entry "
-             f"{p.speed_m_s:g} m/s, {p.speed_control}, MacAdam preview {p.preview_s:g} s: "
+             f"{p.speed_m_s:g} m/s, {p.first_turn} first, {p.speed_control}, MacAdam preview "
+             f"{p.preview_s:g} s: "
              f"{int(hit.sum())} cones hit")
     if p.search_max_speed:
         best = metrics["max_passing_speed_m_s"]

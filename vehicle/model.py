@@ -109,9 +109,22 @@ def wheel_slips(vx_wheel, vy_wheel, rolling_speed, v0, bk):
     return kappa, alpha, v_den
 
 
+def cos_sin(angle, bk):
+    """(cos, sin) of an angle [rad]. With numpy arrays through the half-angle tangent
+    tau = tan(angle/2): cos = (1 - tau^2)/(1 + tau^2), sin = 2 tau/(1 + tau^2), for any angle
+    (numpy's float64 cos and sin are not vectorised and its tan is: about 8x cheaper at
+    M = 10 000; equal to a few units in the last place). Floats and CasADi: cos and sin."""
+    if bk is not _backend.NUMPY:
+        return bk.cos(angle), bk.sin(angle)
+    tau = bk.tan(0.5 * angle)
+    tau2 = tau * tau
+    inverse = 1.0 / (1.0 + tau2)
+    return (1.0 - tau2) * inverse, (2.0 * tau) * inverse
+
+
 def path_rates(vx, vy, yaw_rate, yaw_angle, bk):
     """(dX/dt, dY/dt, dpsi/dt): the body velocity turned into the earth frame."""
-    c, s = bk.cos(yaw_angle), bk.sin(yaw_angle)
+    c, s = cos_sin(yaw_angle, bk)
     return vx * c - vy * s, vx * s + vy * c, yaw_rate
 
 
@@ -193,6 +206,22 @@ class Model:
         xs, us, bk, pack = self._unpack(x, u)
         q = self._evaluate(xs, us, bk, outputs=False, stiffness=True)
         return pack(q["derivative"]), q["jacobian_entries"]
+
+    # models whose load-transfer loop takes a warm start (batch_stage's wheel_loads)
+    supports_warm_start = False
+
+    def batch_stage(self, x, u, jacobian=False, wheel_loads=None, load_iterations=None):
+        """One stage of the batch integrator: (dx/dt, jacobian entries or None, wheel loads).
+
+        With wheel_loads (the loads this method returned at a nearby state, e.g. the previous
+        stage) the load-transfer loop starts from them instead of from the guessed
+        accelerations, and takes load_iterations steps (default: the model's own count).
+        This is an approximation of the quasi-static loads chosen by the integrator (its
+        accuracy is checked in benchmarks/bench_vehicle.py); rhs() itself never uses it."""
+        xs, us, bk, pack = self._unpack(x, u)
+        q = self._evaluate(xs, us, bk, outputs=False, stiffness=jacobian,
+                           wheel_loads=wheel_loads, load_iterations=load_iterations)
+        return pack(q["derivative"]), q.get("jacobian_entries"), q.get("wheel_loads")
 
     def outputs(self, x, u) -> dict:
         """Named signals (SI; the unit is in each name) for states x and inputs u."""
@@ -315,19 +344,23 @@ SECANT_LOAD_WIDTH_N = 10.0   # below this load change the secant slope blends in
 
 
 def solve_wheel_loads(evaluate, static, coeff_x, coeff_y, mass, force_x, force_y, iterations,
-                      bk, guess_x=0.0, guess_y=0.0):
+                      bk, guess_x=0.0, guess_y=0.0, start_loads=None):
     """The quasi-static loads consistent with the accelerations they cause (module docstring).
 
     evaluate(loads) -> (tyre forces, body x forces, body y forces) per wheel. Step 1 starts from
-    the loads at the guessed accelerations (guess_x, guess_y) [m/s^2] with each force
+    the loads at the guessed accelerations (guess_x, guess_y) [m/s^2] (or from start_loads [N],
+    the batch integrator's warm start: the loads solved at a nearby state) with each force
     proportional to its load (F_i = (F_i/Fz_i) Fz_i); every
     further step is a secant (quasi-Newton) step with the slope dF_i/dFz_i taken between the
     last two evaluations, blended smoothly into F_i/Fz_i where the load hardly changed
     (width SECANT_LOAD_WIDTH_N). Returns (loads, forces, body_x, body_y) of the last evaluation.
     """
     n = len(static)
-    loads = [static[i] + coeff_x[i] * guess_x + coeff_y[i] * guess_y + 0.0 * force_x
-             for i in range(n)]
+    if start_loads is not None:
+        loads = list(start_loads)
+    else:
+        loads = [static[i] + coeff_x[i] * guess_x + coeff_y[i] * guess_y + 0.0 * force_x
+                 for i in range(n)]
     forces, body_x, body_y = evaluate(loads)
     previous = None
     eps2 = SECANT_LOAD_WIDTH_N ** 2

@@ -208,13 +208,21 @@ def simulate(model, x0, t_end, controller, method="LSODA", rtol=1e-8, atol=1e-8,
 # --------------------------------------------------------------------------- batch
 
 
-def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1
-                   ) -> BatchResult:
+def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1,
+                   warm_start_loads=False) -> BatchResult:
     """Advance M vehicles (x0: (n, M)) with a fixed step dt [s] to t_end [s].
 
     controller(t, X) -> U with X (n, M) and U (m, M) or (m,), or a constant input array. One rhs
     call per stage for all cases: "ros2" (default, 2 calls a step, see the module docstring) or
     "rk4" (4 calls). Every save_every-th step is stored (and always the last).
+
+    warm_start_loads (ros2, models with ``supports_warm_start``; default False): each stage's
+    load-transfer loop starts from the wheel loads solved at the previous stage and takes one
+    step (2 tyre evaluations per wheel instead of 3), the first stage of all from the model's
+    own guess and count: about a third less work per step. The loads then lag the exact
+    quasi-static solve by a fraction of their change over a stage (the loop's fixed point is
+    the same); benchmarks/bench_vehicle.py measures the accuracy of both against tight
+    solve_ivp runs. Element-wise like the rest: a case's result does not depend on M.
     """
     start = time.perf_counter()
     x = np.array(x0, dtype=float)
@@ -242,8 +250,26 @@ def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1
         return u
 
     scalar = M == 1 and not getattr(model, "_array_tyres", False)
+    warm = bool(warm_start_loads) and method == "ros2" and getattr(model, "supports_warm_start",
+                                                                   False)
+    loads = [None]             # the warm start: the wheel loads of the last stage
+
+    def stage(x, u, jacobian):
+        """(f, entries, loads) of model.batch_stage, warm-started from the last stage."""
+        start_loads = loads[0]
+        iterations = None if start_loads is None else 1
+        if scalar:
+            f, entries, new = model.batch_stage(x[:, 0], u[:, 0], jacobian, start_loads,
+                                                iterations)
+            f = f[:, None]
+        else:
+            f, entries, new = model.batch_stage(x, u, jacobian, start_loads, iterations)
+        loads[0] = new
+        return f, entries
 
     def rhs(x, u):
+        if warm:
+            return stage(x, u, False)[0]
         if scalar:
             return model.rhs(x[:, 0], u[:, 0])[:, None]
         return model.rhs(x, u)
@@ -253,7 +279,9 @@ def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1
         Gaussian elimination over the few states the estimate touches, element-wise over the
         batch (no pivoting: W's diagonal is >= 1 for the models' estimates, which damp), the
         factors reused by both stages."""
-        if scalar:
+        if warm:
+            f, entries = stage(x, u, True)
+        elif scalar:
             f, entries = model.rhs_and_jacobian_estimate(x[:, 0], u[:, 0])
             f = f[:, None]
         else:

@@ -45,7 +45,7 @@ from tyre import backend as _backend
 from tyre import mf87
 
 from vehicle.errors import VehicleError
-from vehicle.model import (Model, bounded_guess, derivative_at_zero, path_rates,
+from vehicle.model import (Model, bounded_guess, cos_sin, derivative_at_zero, path_rates,
                            solve_wheel_loads,
                            slip_speed, stiffness_estimate, tyre_function)
 
@@ -144,7 +144,7 @@ class SingleTrack(Model):
         drag = -0.5 * p.air_density_kg_m3 * p.drag_area_m2 * vx * bk.abs(vx)
         v_den_body = slip_speed(vx, v0, bk)
         rolling = -p.rolling_resistance_coefficient * m * p.gravity_m_s2 * vx / v_den_body
-        cos_d, sin_d = bk.cos(steer), bk.sin(steer)
+        cos_d, sin_d = cos_sin(steer, bk)
         vy_front = vy + a * yaw_rate
         vy_rear = vy - b * yaw_rate
 

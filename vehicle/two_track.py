@@ -41,7 +41,7 @@ from scipy import optimize
 from tyre import backend as _backend
 
 from vehicle.errors import VehicleError
-from vehicle.model import (Model, bounded_guess, path_rates, slip_speed,
+from vehicle.model import (Model, bounded_guess, cos_sin, path_rates, slip_speed,
                            solve_wheel_loads,
                            stiffness_estimate, tyre_function, wheel_slips)
 
@@ -120,8 +120,9 @@ class TwoTrack(Model):
         p = self.params
         L = p.wheelbase_m
         k = p.ackermann_factor * 0.5 * p.track_front_m
-        s, c = L * bk.sin(steer), L * bk.cos(steer)
-        ks = k * bk.sin(steer)
+        cos_steer, sin_steer = cos_sin(steer, bk)
+        s, c = L * sin_steer, L * cos_steer
+        ks = k * sin_steer
         return bk.atan2(s, c - ks), bk.atan2(s, c + ks), rear_steer, rear_steer
 
     # ------------------------------------------------------------------ equations
@@ -144,7 +145,10 @@ class TwoTrack(Model):
                 forces[i] = (fx[j], fy[j], mz[j])
         return forces
 
-    def _evaluate(self, xs, us, bk, outputs=False, stiffness=False):
+    supports_warm_start = True
+
+    def _evaluate(self, xs, us, bk, outputs=False, stiffness=False, wheel_loads=None,
+                  load_iterations=None):
         p = self.params
         vx, vy, yaw_rate = xs[0], xs[1], xs[2]
         omegas = xs[3:7]
@@ -155,8 +159,9 @@ class TwoTrack(Model):
         m, R, v0 = p.mass_kg, p.wheel_radius_m, self.low_speed_m_s
 
         deltas = self.wheel_steer_angles(steer, rear_steer, bk)
-        cos_d = [bk.cos(d) for d in deltas]
-        sin_d = [bk.sin(d) for d in deltas]
+        cos_sin_d = [cos_sin(d, bk) for d in deltas[:3]]   # both rear wheels: the rear steer
+        cos_d = [cs[0] for cs in cos_sin_d] + [cos_sin_d[2][0]]
+        sin_d = [cs[1] for cs in cos_sin_d] + [cos_sin_d[2][1]]
         kappas, alphas, v_dens = [], [], []
         for i in range(4):
             hub_x = vx - yaw_rate * self.corner_y_m[i]
@@ -186,11 +191,14 @@ class TwoTrack(Model):
         if self.load_transfer:
             loads, forces, body_x, body_y = solve_wheel_loads(
                 evaluate, self.static_loads_n, self.transfer_x, self.transfer_y, m,
-                external_x + 0.0 * vx, 0.0, self.load_transfer_iterations, bk,
-                guess_x=bounded_guess((sum(drive) - sum(brake[i] * omegas[i] / bk.sqrt(
-                    omegas[i] * omegas[i] + self.brake_hold_speed_rad_s ** 2)
-                    for i in range(4))) / (R * m) + external_x / m, bk),
-                guess_y=bounded_guess(vx * yaw_rate, bk))
+                external_x + 0.0 * vx, 0.0, self.load_transfer_iterations
+                if load_iterations is None else load_iterations, bk,
+                guess_x=0.0 if wheel_loads is not None else bounded_guess(
+                    (sum(drive) - sum(brake[i] * omegas[i] / bk.sqrt(
+                        omegas[i] * omegas[i] + self.brake_hold_speed_rad_s ** 2)
+                        for i in range(4))) / (R * m) + external_x / m, bk),
+                guess_y=0.0 if wheel_loads is not None else bounded_guess(vx * yaw_rate, bk),
+                start_loads=wheel_loads)
         else:
             loads = [s + 0.0 * vx for s in self.static_loads_n]
             forces, body_x, body_y = evaluate(loads)
@@ -213,7 +221,7 @@ class TwoTrack(Model):
         dx, dy, dpsi = path_rates(vx, vy, yaw_rate, yaw_angle, bk)
         derivative = [ax_body + vy * yaw_rate, ay_body - vx * yaw_rate,
                       yaw_moment / p.yaw_inertia_kg_m2, *wheel_acc, dx, dy, dpsi]
-        q = {"derivative": derivative}
+        q = {"derivative": derivative, "wheel_loads": loads}
 
         if stiffness:
             # A sparse estimate of the jacobian for the batch integrator's linearly implicit

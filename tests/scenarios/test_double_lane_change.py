@@ -84,7 +84,7 @@ def test_planned_line_keeps_the_body_inside_the_lane(sedan):
     (heading along its tangent) hits no cone."""
     g = dlc.Geometry(sedan)
     track = dlc.course(g.width, 30.0)
-    line = dlc.planned_line(track, g.width, g.front, g.rear, 0.1)
+    line = dlc.planned_line(track, g.width, g.front, g.rear, 0.05)
     x = np.linspace(20.0, 110.0, 3000)
     y = line(x)
     yaw = np.arctan(np.gradient(y, x))
@@ -106,3 +106,12 @@ def test_driver_rejects_bad_values():
         PreviewDriver(np.eye(2), np.ones(2), 10.0, preview_time_s=-1.0)
     with pytest.raises(ScenarioError):
         PreviewDriver(np.eye(2), np.ones(2), math.nan)
+
+
+@pytest.mark.parametrize("threshold", [12.34, 20.0, 27.9])
+def test_speed_bisection_brackets_a_known_threshold(threshold):
+    best, runs = dlc.bisect_speed(lambda v: v <= threshold, 10.0, 30.0, 0.05)
+    assert threshold - 0.05 <= best <= threshold
+    assert all(ok == (v <= threshold) for v, ok in runs)
+    assert dlc.bisect_speed(lambda v: False, 10.0, 30.0, 0.05)[0] is None
+    assert dlc.bisect_speed(lambda v: True, 10.0, 30.0, 0.05)[0] == 30.0
