@@ -9,7 +9,9 @@
    (componentwise, |x - x_ref| <= 1e-4 |x_ref|) of tight solve_ivp runs (LSODA, rtol = atol =
    1e-10) of the same cases. M = 10 000 runs 2 s of the manoeuvre (time); its sampled cases are
    checked to equal single-case runs at the same step (the batch is element-wise), so they carry
-   the accuracy measured at M = 1 and 100.
+   the accuracy measured at M = 1 and 100. The same again with ``warm_start_loads=True`` (the
+   load-transfer loop warm-started from the last stage: 2 tyre evaluations per wheel and stage
+   instead of 3), with its own accuracy check.
 
 Targets (issue 3): two-track >= 200x real time on one core; batch >= 1000 vehicle-s per wall s at
 M = 10 000.
@@ -94,9 +96,14 @@ def batch_throughput():
           f"[0.01, {STEER}] rad across the cases")
     grouped = vehicle.two_track(vehicle.load("midsize_sedan"))
     grouped.group_tyre_calls = True
-    for M, m in ((1, m), (100, m), (10000, m), (10000, grouped)):
+    runs = [(1, m, False), (100, m, False), (10000, m, False), (10000, grouped, False),
+            (1, m, True), (100, m, True), (10000, m, True)]
+    for M, m, warm in runs:
         if m is grouped:
             print("  with group_tyre_calls = True (the wheels sharing a tyre in one call):")
+        if warm and M == 1:
+            print("  with warm_start_loads = True (each stage's load-transfer loop starts from the"
+                  " last stage's loads, one step):")
         t_end = BATCH_T_END[M]
         steers = np.linspace(0.01, STEER, M) if M > 1 else np.array([STEER])
         X0 = np.repeat(x0[:, None], M, axis=1)
@@ -107,7 +114,7 @@ def batch_throughput():
             return turning if t >= STEP_TIME else straight
         start = time.perf_counter()
         result = vehicle.simulate_batch(m, X0, t_end, BATCH_DT, controller,
-                                        save_every=10 ** 9)
+                                        save_every=10 ** 9, warm_start_loads=warm)
         wall = time.perf_counter() - start
         samples = sorted({0, M // 2, M - 1})
         if M <= 100:
@@ -119,7 +126,7 @@ def batch_throughput():
             for k in samples:
                 single = vehicle.simulate_batch(
                     m, x0, t_end, BATCH_DT, lambda t, X, k=k: turning[:, k] if t >= STEP_TIME
-                    else straight[:, k], save_every=10 ** 9)
+                    else straight[:, k], save_every=10 ** 9, warm_start_loads=warm)
                 same.append(_relative(result.final_state[:, k], single.final_state[:, 0]))
             check = (f"cases {samples} equal single-case runs to {max(same):.0e} rel. "
                      f"(so their 10-s accuracy is that of M = 1, 100)")

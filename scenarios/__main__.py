@@ -8,6 +8,7 @@ three files are renamed into place only when all three are complete.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -57,8 +58,21 @@ def _settings(pairs):
         key, sep, value = pair.partition("=")
         if not sep or not key.strip():
             raise _usage(f"--set expects KEY=VALUE, got {pair!r}")
+        if key.strip() in settings:
+            raise _usage(f"--set {key.strip()} is given twice ({settings[key.strip()]!r} and "
+                         f"{value.strip()!r}); give each parameter once")
         settings[key.strip()] = value.strip()
     return settings
+
+
+def _output_directory(out):
+    """Create the output directory before any work, so a bad --out fails at once in one line."""
+    try:
+        Path(out).mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise _usage(f"--out {out}: cannot create the output directory ({error.strerror})")
+    if not os.access(out, os.W_OK):
+        raise _usage(f"--out {out}: the output directory is not writable")
 
 
 class _usage(Exception):
@@ -139,11 +153,13 @@ def main(argv=None) -> int:
             setup = registry.Setup(vehicle=args.vehicle or "midsize_sedan", tyre=args.tyre,
                                    front_tyre=args.front_tyre, rear_tyre=args.rear_tyre)
             registry.get(args.name)
+            _output_directory(args.out)
             _run_one(args.name, setup, _settings(args.set), args.out)
             return 0
         if args.command == "all":
             setup = registry.Setup(vehicle=args.vehicle or "midsize_sedan", tyre=args.tyre)
             failures = 0
+            _output_directory(args.out)
             chosen = [e.name for e in registry.scenarios() if e.gallery or args.every]
             for name in chosen:
                 try:

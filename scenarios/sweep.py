@@ -1193,8 +1193,10 @@ def step_steer_group(p, front, rear, part, spec):
         return model.control(steer * fraction, force)
 
     save_every = max(int(round(OUTPUT_INTERVAL_S / dt)), 1)
+    # warm-started load transfer (vehicle.simulate_batch): 2 instead of 3 tyre evaluations per
+    # wheel and stage, same accuracy against solve_ivp, results independent of the batch size
     result = vehicle.simulate_batch(model, x0, s["duration_s"], dt, controller,
-                                    save_every=save_every)
+                                    save_every=save_every, warm_start_loads=True)
     yaw = np.asarray(result.states["yaw_rate_rad_s"])
     t = np.asarray(result.t)
     ay = lateral_acceleration(t, result.states)

@@ -45,7 +45,7 @@ def load(name_or_path) -> Tyre:
             raise TyreError(f"{path}: no such tyre property file")
         return MF6Tyre.read(path)
     raise TyreError(f"{text!r} is neither a shipped tyre ({', '.join(shipped())}) nor a .toml "
-                    f"coefficient file")
+                    f"coefficient file nor a .tir property file")
 
 
 def per_load_fits(name_or_path) -> "per_load.PerLoadFits":

@@ -10,9 +10,10 @@ hypothetical tyres, broadcasting against the slips) or CasADi symbols (sensitivi
 
 from __future__ import annotations
 
+from tyre.files import read_toml
+
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -248,13 +249,7 @@ def from_dict(data: dict, where: str = "<dict>") -> MF87Coefficients:
 
 def read(path: str | Path) -> MF87Coefficients:
     path = Path(path)
-    try:
-        with open(path, "rb") as handle:
-            data = tomllib.load(handle)
-    except FileNotFoundError:
-        raise TyreError(f"{path}: no such coefficient file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise TyreError(f"{path}: not valid TOML: {error}") from None
+    data = read_toml(path, TyreError, "coefficient file")
     return from_dict(data, str(path))
 
 

@@ -12,15 +12,12 @@ semi-axis; the longitudinal force has priority and the pneumatic trail Mz/Fy of 
 kept. This is the "friction ellipse" concept for combined braking and cornering as presented in
 J. Y. Wong, Theory of Ground Vehicles (Wiley, 3rd ed. 2001), ch. 1 (cornering properties of
 tyres): (Fy/Fyo)^2 + (Fx/(mu W))^2 = 1 with Fyo the side force at the same slip angle without
-braking and mu W the peak braking force, here Dx. It uses only the tyre's own pure-slip curves;
-unlike the 1987 model it
-does not turn the force against the slip velocity at wheel lock (Fy keeps the share the ellipse
-leaves it at the sliding Fx).
+braking and mu W the peak braking force, here Dx. It uses only the tyre's own pure-slip curves.
 
-Non-smooth spot: r has an infinite slope where |Fx| = Dx (at the peak slip). With
-``smoothing`` = eps > 0 the root is replaced by
-    r = (sqrt(1 - s^2 + eps^2) - eps) / (sqrt(1 + eps^2) - eps),   s = Fx/Dx,
-which is smooth, still 1 at s = 0 and 0 at |s| = 1; eps = 0 (the default) is the plain ellipse.
+Beyond the peak slip ratio kappa_m the tyre slides in the longitudinal direction and Fx0 falls
+again; the ellipse is then taken at its end, s = Fx/Dx -> sign(kappa), so the side force does not
+return as the wheel approaches lock (Fy = 0 from kappa_m on, and at wheel lock). Unlike the 1987
+model the ellipse never turns the force against the slip velocity.
 """
 
 from __future__ import annotations
@@ -28,6 +25,7 @@ from __future__ import annotations
 from tyre import backend as _backend
 from tyre import mf87
 from tyre.coefficients import MF87Coefficients
+from tyre.magic_formula import peak_argument
 
 
 def forces(c: MF87Coefficients, kappa, alpha, fz, gamma=0.0, smoothing=0.0, bk=None):
@@ -37,8 +35,10 @@ def forces(c: MF87Coefficients, kappa, alpha, fz, gamma=0.0, smoothing=0.0, bk=N
     fy = mf87.fy0(c, alpha, fz, gamma, bk)
     mz = mf87.mz0(c, alpha, fz, gamma, bk)
     fz_eval, _ = mf87._load_floor(fz, bk)
-    peak = (c.brake_force.a1 * fz_eval + c.brake_force.a2) * fz_eval          # eq. (6), Dx
-    s = fx / peak
+    Bx, Cx, Dx, Ex, _, _ = mf87.load_laws(c.brake_force, fz_eval, 0.0, bk)   # eqs. (6)-(11)
+    kappa_m = peak_argument(Cx, Ex, bk) / Bx                                  # peak slip ratio
+    sliding = bk.abs(mf87._signed_braking_slip(kappa, bk)) >= kappa_m
+    s = bk.where(sliding, bk.sign(kappa), fx / bk.where(sliding, 1.0, Dx))
     eps2 = smoothing * smoothing
     root = bk.sqrt(bk.fmax(1.0 - s * s, 0.0) + eps2)
     r = (root - smoothing) / ((1.0 + eps2) ** 0.5 - smoothing)

@@ -12,8 +12,9 @@ braking), force N, moment N m; B per rad or per unit slip ratio, stiffness N/rad
 
 from __future__ import annotations
 
+from tyre.files import read_toml
+
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -154,11 +155,5 @@ def from_dict(data: dict, where: str = "<dict>") -> PerLoadFits:
 
 def read(path) -> PerLoadFits:
     path = Path(path)
-    try:
-        with open(path, "rb") as handle:
-            data = tomllib.load(handle)
-    except FileNotFoundError:
-        raise TyreError(f"{path}: no such per-load fit file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise TyreError(f"{path}: not valid TOML: {error}") from None
+    data = read_toml(path, TyreError, "per-load fit file")
     return from_dict(data, str(path))

@@ -39,7 +39,10 @@ Cost: ``load_transfer_iterations + 1`` tyre evaluations per wheel per rhs. Measu
 (tests/vehicle/test_two_track.py::test_load_transfer_is_quasi_static_and_converges): the
 remaining acceleration mismatch at a_y = 5.8 m/s^2 is 0.07, 4.5e-4 and 1.1e-5 m/s^2 after 1, 2
 and 3 steps; at a_y = 3.2 m/s^2 it is 1.5e-5 m/s^2 after 2 steps.
-``outputs()['load_transfer_residual_m_s2']`` reports the mismatch at any state. Loads are not
+``outputs()['load_transfer_residual_m_s2']`` reports the mismatch at any state. The batch
+integrator may warm-start the loop (``Model.batch_stage``, ``simulate_batch(...,
+warm_start_loads=True)``): it starts from the loads of its previous stage and takes one step (two
+tyre evaluations per wheel); rhs() never does, it stays a pure function of x and u. Loads are not
 clipped: a lifted wheel (Fz <= 0) gets no force from the tyre.
 """
 

@@ -10,9 +10,10 @@ out of range and static wheel loads outside a tyre's ``load_range_n`` raise
 
 from __future__ import annotations
 
+from tyre.files import read_toml
+
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -299,13 +300,7 @@ def from_dict(data: dict, where: str = "<dict>", folder: Path | None = None) -> 
 
 def read(path) -> VehicleParameters:
     path = Path(path)
-    try:
-        with open(path, "rb") as handle:
-            data = tomllib.load(handle)
-    except FileNotFoundError:
-        raise VehicleError(f"{path}: no such vehicle file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise VehicleError(f"{path}: not valid TOML: {error}") from None
+    data = read_toml(path, VehicleError, "vehicle file")
     return from_dict(data, str(path), path.parent)
 
 

@@ -20,7 +20,9 @@
   component, relative) of a tight reference at dt = 5 / 10 / 20 ms. ``"rk4"`` (classical
   Runge-Kutta) is offered for comparison; it needs dt of a few ms at road speed and far less
   near standstill. The
-  inputs are held over each step (zero-order hold at the step's start).
+  inputs are held over each step (zero-order hold at the step's start). Optional
+  ``warm_start_loads=True``: the load-transfer loop of each stage starts from the previous
+  stage's wheel loads (about a third less work per step; see :func:`simulate_batch`).
 * :func:`simulate_casadi` — the same rhs as a CasADi SX expression in a CasADi integrator
   (CVODES by default, BDF with CasADi's exact jacobian); with an input grid the whole grid runs
   in one call (one integrator with the output grid, inputs piecewise constant over its

@@ -339,33 +339,9 @@ def test_plot_writes_a_png(noisy_paper_fit, tmp_path):
 
 # --------------------------------------------------------------------------- Magic Formula 6.1
 
-TIR = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "tir" / \
-    "MagicFormula61_Parameters.tir"
-
-
 def _mf61():
-    """The MF 6.1 tyre of the .tir issue: tyre.load(.tir) once it exists, else tyre.mf6 directly."""
-    if not TIR.exists():
-        pytest.skip(f"{TIR} is not there")
-    try:
-        loaded = tyre.load(TIR)
-        if hasattr(loaded, "forces"):
-            return loaded
-    except tyre.TyreError:
-        pass
-    try:
-        from tyre import mf6, tir
-    except ImportError:
-        pytest.skip("the Magic Formula 6.1 model (tyre/mf6.py, issue 8) is not there yet")
-    p = mf6.parameters_from_tir(tir.read(TIR))
-
-    class MF61:   # project axes -> file axes, as tyre/mf6.py documents: alpha_W = -alpha
-        name = "MagicFormula61"
-
-        def forces(self, kappa, alpha, fz, gamma=0.0):
-            return mf6.forces(p, kappa, -alpha, fz, -gamma)
-
-    return MF61()
+    """The MF 6.1 sample tyre that ships with the package (tyre/data, issue 8)."""
+    return tyre.load("MagicFormula61_Parameters")
 
 
 def test_mf87_fits_magic_formula_61_within_a_stated_rms():

@@ -158,9 +158,19 @@ def test_ellipse_law(paper_tyre):
             np.testing.assert_allclose(fx, paper_tyre.fx0(kappa, fz), rtol=1e-14)
             dx = paper_tyre.peak_longitudinal_force(fz)
             fy0 = paper_tyre.fy0(alpha, fz)
+            # before the longitudinal peak slip the ellipse holds; beyond it Fy = 0 (sliding)
+            kappa_m = abs(paper_tyre.peak_slip_ratio(fz))
+            braking_equivalent = np.abs(kappa / (1 + kappa + np.abs(kappa)))
+            adhesion = braking_equivalent < kappa_m - 1e-9
             if alpha > 0:
-                np.testing.assert_allclose((fx / dx) ** 2 + (fy / fy0) ** 2, 1.0, rtol=1e-12)
-                np.testing.assert_allclose(mz / fy, paper_tyre.mz0(alpha, fz) / fy0, rtol=1e-12)
+                np.testing.assert_allclose(((fx / dx) ** 2 + (fy / fy0) ** 2)[adhesion], 1.0,
+                                           rtol=1e-12)
+                assert np.all(fy[~adhesion] == 0.0) and (~adhesion).sum() > 50
+                np.testing.assert_allclose(mz[adhesion] / fy[adhesion],
+                                           paper_tyre.mz0(alpha, fz) / fy0, rtol=1e-12)
+                # the side force falls monotonically with braking slip: it never returns
+                braking = kappa <= 0
+                assert np.all(np.diff(fy[braking][::-1]) <= 1e-9)
             else:
                 assert np.all(fy == 0.0)
         # kappa = 0 is pure cornering, at any camber
