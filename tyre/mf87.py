@@ -31,8 +31,13 @@ Treatments the paper leaves open, each stated once here:
   (both multiplied by 1 + tan^2(alpha/2) in the code, which changes no ratio and lets one tan
   replace a cos and a sin), so every quantity stays finite when d -> 0 (kappa = -1, or
   alpha = +-90 deg): sigma* -> inf, the
-  basic curves are evaluated at their sliding end (kappa -> 1, alpha -> 90 deg) and the force
-  points against the slip velocity.
+  basic curves are evaluated at their sliding end (kappa -> 1, alpha -> 90 deg); the force
+  points exactly against the slip velocity where the two sliding ends are equal,
+  Fx0(lock) = Fy0(90 deg) (eqs. 23-24 assume equal friction), and within a few degrees of it
+  otherwise (bakker1987 at 4 kN, alpha = 10 deg: 1.6 deg).
+* **Camber shift at |alpha| -> 90 deg.** The effective slip angle alpha + dSh_y is held within
+  +-90 deg (the input alpha is checked to lie there), so the camber shift cannot carry a sliding
+  tyre past sideways and turn its longitudinal force round.
 * **Camber in combined slip** (the paper's combined model is at zero camber). The camber
   horizontal shift acts as a slip angle (alpha + dSh_y in sigma_y), the stiffness and curvature
   changes enter the basic curves, the vertical shifts dSv are added unchanged; the aligning torque
@@ -42,6 +47,8 @@ Treatments the paper leaves open, each stated once here:
 """
 
 from __future__ import annotations
+
+import math
 
 import weakref
 from typing import NamedTuple
@@ -169,6 +176,7 @@ def direction_factor(c: MF87Coefficients, n2, d2, sigma_xm, sigma_ym, bk=None):
 # Guards the divisions whose numerator vanishes with the denominator (zero slip, zero force):
 # x / fmax(y, _TINY) equals x / y wherever y > 0 and gives 0 where x = y = 0.
 _TINY = 1e-300
+_HALF_PI = 0.5 * math.pi
 # Floor of the squared normalized slip n^2 (see forces): slips below 1e-100 count as zero slip.
 _N2_FLOOR = 1e-200
 
@@ -218,7 +226,8 @@ def forces(c: MF87Coefficients, kappa, alpha, fz, gamma=0.0, bk=None, laws=None)
     # (1+kappa) cos(alpha) (1 + tau^2), tau = tan(alpha/2): then cos(alpha)(1 + tau^2) = 1 - tau^2
     # and sin(alpha)(1 + tau^2) = 2 tau, so one vectorised tan replaces numpy's (scalar-loop)
     # cos and sin. Everything below depends on n and d only through their ratio or direction.
-    alpha_y = alpha + Shy                      # camber horizontal shift acts as a slip angle
+    # the camber horizontal shift acts as a slip angle; held within +-90 deg (module docstring)
+    alpha_y = bk.fmin(bk.fmax(alpha + Shy, -_HALF_PI), _HALF_PI)
     tau = bk.tan(0.5 * alpha_y)
     cos_scaled = 1.0 - tau * tau               # cos(alpha_y) (1 + tau^2) >= 0 for |alpha_y| <= pi/2
     nx = kappa * cos_scaled * (1.0 / sigma_xm)  # -sigma_x* times the scale

@@ -74,3 +74,10 @@ def test_smoothing_reproduces_pure_slip_to_the_stated_order(paper, epsilon):
         bound = 0.5 * (epsilon / sigma_star) ** 2 * 1.5 + 1e-12
         fx = t.forces(kappa, 0.0, 4000.0)[0]
         assert abs(fx / paper.fx0(kappa, 4000.0) - 1.0) < bound
+
+
+def test_camber_shift_cannot_turn_a_sideways_sliding_tyre_round(paper):
+    """alpha + dSh_y is held within +-90 deg: braking at |alpha| -> 90 deg with camber keeps Fx < 0."""
+    for sign in (1.0, -1.0):
+        fx, fy, _ = paper.forces(-0.1, sign * 1.5707, 4000.0, sign * 0.17)
+        assert fx <= 1e-9 and sign * fy > 0.0
