@@ -278,6 +278,23 @@ def bode_data(sys, frequencies_hz):
 # --------------------------------------------------------------------------------------------
 # Gallery scenario
 
+def _finite(value):
+    return float(value) if math.isfinite(value) else None
+
+
+def _long_table(tables) -> dict:
+    """One CSV in long format: a row per (table, abscissa value, quantity) with columns
+    ``table``, ``abscissa`` (its name with unit), ``abscissa_value``, ``quantity`` (its name
+    with unit; damping ratios are dimensionless) and ``value`` -- no blank padding."""
+    rows = [(table, x_name, float(x), q_name, float(v))
+            for table, x_name, xs, quantities in tables
+            for q_name, values in quantities.items()
+            for x, v in zip(xs, values)]
+    names = ("table", "abscissa", "abscissa_value", "quantity", "value")
+    return {n: np.array([r[i] for r in rows], dtype=object if i in (0, 1, 3) else float)
+            for i, n in enumerate(names)}
+
+
 @scenario("linear_analysis",
           "linearised handling: lateral modes vs speed and lateral acceleration, yaw-rate Bode, "
           "critical speed of oversteering tyres vs closed form",
@@ -302,6 +319,9 @@ def linear_analysis_scenario(setup, parameters):
     factors = {"rear.cornering_stiffness": parameters.oversteer_rear_cornering_stiffness}
     oversteer_speeds = np.linspace(5.0, 80.0, 31)
     oversteer = modes_over_speed(p, kind, oversteer_speeds, factors)
+    # the shipped car's own critical speed (NaN -> null for an understeering car), then the
+    # oversteering variant (rear cornering stiffness scaled) that shows the stability boundary
+    v_shipped = critical_speed(p, kind)
     v_numeric = critical_speed(p, kind, factors)
     v_linear = critical_speed(p, "single_track", factors, linear=True)
     cf, cr = axle_cornering_stiffness(p, factors)
@@ -326,13 +346,16 @@ def linear_analysis_scenario(setup, parameters):
                                                  f"x{factors['rear.cornering_stiffness']:g}")
     ax3.axhline(0.0, color="k", lw=0.8)
     if math.isfinite(v_numeric):
-        ax3.axvline(v_numeric, color="C1", label=f"critical speed, {kind}: {v_numeric:.2f} m/s")
+        ax3.axvline(v_numeric, color="C1",
+                    label=f"variant's critical speed, {kind}: {v_numeric:.2f} m/s")
     if math.isfinite(v_closed):
         ax3.axvline(v_closed, color="C2", ls="--",
                     label=f"closed form (linear single-track): {v_closed:.2f} m/s")
     ax3.set_xlabel("speed [m/s]")
     ax3.set_ylabel("largest real part of the lateral pair [1/s]")
-    ax3.set_title("stability boundary of oversteering tyres")
+    ax3.set_title("stability boundary of an oversteering variant\n(shipped car: "
+                  + (f"critical speed {v_shipped:.2f} m/s)" if math.isfinite(v_shipped)
+                     else "no critical speed)"), fontsize=10)
     ax3.legend(fontsize=8)
     frequencies = np.logspace(-1, 1, 120)
     for speed in (10.0, 20.0, 30.0, 40.0):
@@ -365,19 +388,23 @@ def linear_analysis_scenario(setup, parameters):
     metrics = {
         "natural_frequency_at_80_km_h_hz": float(nominal.natural_frequency_rad_s[at] / (2 * np.pi)),
         "damping_ratio_at_80_km_h": float(nominal.damping_ratio[at]),
-        "critical_speed_m_s": v_numeric if math.isfinite(v_numeric) else None,
-        "critical_speed_linear_single_track_m_s": v_linear if math.isfinite(v_linear) else None,
-        "critical_speed_closed_form_m_s": v_closed if math.isfinite(v_closed) else None,
+        "critical_speed_m_s": _finite(v_shipped),
+        "oversteer_variant_rear_cornering_stiffness_factor":
+            factors["rear.cornering_stiffness"],
+        "oversteer_variant_critical_speed_m_s": _finite(v_numeric),
+        "oversteer_variant_critical_speed_linear_single_track_m_s": _finite(v_linear),
+        "oversteer_variant_critical_speed_closed_form_m_s": _finite(v_closed),
     }
-    columns = {"speed_m_s": speeds,
-               "natural_frequency_hz": nominal.natural_frequency_rad_s / (2 * np.pi),
-               "damping_ratio": nominal.damping_ratio,
-               "yaw_rate_gain_1_per_s": nominal.yaw_rate_gain_1_per_s,
-               "oversteer_speed_m_s": oversteer_speeds,
-               "oversteer_largest_real_part_1_per_s": real,
-               "lateral_acceleration_m_s2": accelerations,
-               "natural_frequency_in_turn_hz": by_ay.natural_frequency_rad_s / (2 * np.pi),
-               "damping_ratio_in_turn": by_ay.damping_ratio}
+    columns = _long_table([
+        ("modes_over_speed", "speed_m_s", speeds,
+         {"natural_frequency_hz": nominal.natural_frequency_rad_s / (2 * np.pi),
+          "damping_ratio": nominal.damping_ratio,
+          "yaw_rate_gain_1_per_s": nominal.yaw_rate_gain_1_per_s}),
+        ("oversteer_variant_over_speed", "speed_m_s", oversteer_speeds,
+         {"largest_real_part_1_per_s": real}),
+        ("modes_over_lateral_acceleration", "lateral_acceleration_m_s2", accelerations,
+         {"natural_frequency_hz": by_ay.natural_frequency_rad_s / (2 * np.pi),
+          "damping_ratio": by_ay.damping_ratio})])
     return ScenarioResult(metrics=metrics, columns=columns, figure=fig,
                           inputs={"oversteer_factors": factors,
                                   "axle_cornering_stiffness_n_per_rad": [cf, cr]})

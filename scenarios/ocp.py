@@ -340,6 +340,9 @@ class OCPResult:
     n_constraints: int
 
     def metrics(self) -> dict:
+        """Named results, units last; ``max_constraint_violation`` is the largest excess of any
+        constraint row over its bounds, in that row's own unit (rows mix m, rad, N, ... so the
+        key carries no unit suffix; ``worst_constraint`` names the row and so the unit)."""
         return {
             "manoeuvre_time_s": self.manoeuvre_time_s,
             "objective_s": self.objective_s,
@@ -347,7 +350,9 @@ class OCPResult:
             "solve_time_s": self.solve_time_s,
             "build_time_s": self.build_time_s,
             "solver_status": self.status,
-            "constraint_violation": self.constraint_violation,
+            # the largest violation over all constraint rows, in the units of the worst row
+            # (``worst_constraint`` names it): rows of different units, so no single unit suffix
+            "max_constraint_violation": self.constraint_violation,
             "worst_constraint": self.worst_constraint,
             "n_variables": self.n_variables,
             "n_constraints": self.n_constraints,

@@ -59,7 +59,8 @@ def _vx(result):
           "and the two track (bakker1987 tyre): what fidelity changes in the optimum",
           parameters=(Parameter("N", 30, "-", "intervals in s (a multiple of 3)", low=3, high=3000),
                       Parameter("models", "benchmark,single_track,two_track", "-",
-                                "comma-separated subset of benchmark, single_track, two_track"),
+                                "models to solve, in order of fidelity", choices=MODELS,
+                                kind="subset"),
                       Parameter("solver", "ipopt", "-", "NLP solver", choices=ocp.SOLVERS)),
           uses_vehicle=False)
 def run_fidelity(setup, values):

@@ -60,6 +60,15 @@ def study(name: str, intervals: int = 150, options: ocp.SolverOptions = ocp.Solv
     return out
 
 
+def run_name(changes: dict) -> str:
+    """A key prefix naming a run by the values it varies: {} -> "reference",
+    {"friction_coefficient": 0.8} -> "friction_coefficient_0p8" (minus as "m")."""
+    if not changes:
+        return "reference"
+    parts = [f"{k}_{v:g}".replace(".", "p").replace("-", "m") for k, v in changes.items()]
+    return "_".join(parts)
+
+
 def summary(runs) -> list[dict]:
     rows = []
     for label, changes, r in runs:
@@ -91,11 +100,12 @@ def run_study(setup, values):
     figure = ocp_plots.figure([r for _, _, r in runs], labels=labels,
                               title=f"VD-OCP-1 study '{values.study}', N = {values.N}")
     columns = {"arc_length_m": runs[0][2].s_m}
-    for i, (label, _, r) in enumerate(runs):
+    names = [run_name(changes) for _, changes, _ in runs]
+    for name, (label, _, r) in zip(names, runs):
         for key in ("longitudinal_velocity_m_s", "lateral_offset_m", "steer_angle_rad"):
-            columns[f"run{i}_{key}"] = r.states[key]
-        columns[f"run{i}_time_s"] = r.time_s
-    metrics = {f"run{i}_{k}": v for i, row in enumerate(rows) for k, v in row.items()
+            columns[f"{name}_{key}"] = r.states[key]
+        columns[f"{name}_time_s"] = r.time_s
+    metrics = {f"{name}_{k}": v for name, row in zip(names, rows) for k, v in row.items()
                if k in ("manoeuvre_time_s", "solver_status", "minimum_speed_m_s", "exit_speed_m_s")}
     metrics["all_solved"] = all(r.success for _, _, r in runs)
     return ScenarioResult(metrics=metrics, columns=columns, figure=figure,

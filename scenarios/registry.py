@@ -44,7 +44,8 @@ _UNIT_SUFFIXES = ("_m_s2", "_m_s", "_rad_s", "_deg_s", "_deg", "_rad", "_hz", "_
 class Parameter:
     """One typed scenario parameter with its default, unit and valid range.
 
-    kind is float, int, str, bool or "floats" (a comma-separated list of floats, e.g. "2,4,6").
+    kind is float, int, str, bool, "floats" (a comma-separated list of floats, e.g. "2,4,6") or
+    "subset" (a comma-separated subset of ``choices``, kept as that text).
     For str, ``choices`` lists the valid values; for numbers ``low``/``high`` bound every value.
     """
     name: str
@@ -72,12 +73,16 @@ class Parameter:
         return self.name
 
     def range_text(self) -> str:
+        if self.kind == "subset":
+            return "a comma-separated subset of " + "|".join(self.choices or ())
         if self.choices:
             return "one of " + "|".join(self.choices)
         if self.kind is bool:
             return "true|false"
         low = "-inf" if self.low is None else f"{self.low:g}"
         high = "inf" if self.high is None else f"{self.high:g}"
+        if self.kind is str:
+            return "text"
         what = "values" if self.kind == "floats" else "a value"
         return f"{what} in [{low}, {high}] {self.unit}".rstrip()
 
@@ -107,6 +112,11 @@ class Parameter:
                 if text in ("0", "false", "no", "off"):
                     return False
                 raise ValueError
+            if self.kind == "subset":
+                items = [v.strip() for v in str(value).split(",") if v.strip()]
+                if not items or any(v not in (self.choices or ()) for v in items):
+                    raise ValueError
+                return ",".join(items)
             if self.kind is str:
                 text = str(value).strip()
                 if self.choices and text not in self.choices:

@@ -231,42 +231,12 @@ class SteadyStateEquations:
         """Solve g(z, a; theta) = 0 for every case (columns), damped Newton with backtracking
         (the jacobian is evaluated at accepted points only). Returns (z, converged (M,), sign of
         det g_z (M,))."""
+        from scenarios.steady_state_solver import batched_newton
         z = np.array(z, float)
-        m = z.shape[1]
         g, J = self.residual(z, a, theta)
-        norm = np.abs(g).max(axis=0)
-        norm[~np.isfinite(norm)] = np.inf
-        for _ in range(iterations):
-            active = norm > tolerance
-            if not active.any():
-                break
-            with np.errstate(all="ignore"):
-                bad = ~np.all(np.isfinite(J.reshape(m, -1)), axis=1)
-                J_safe = np.where(bad[:, None, None], np.eye(self.nz), J)
-                try:
-                    step = np.linalg.solve(J_safe, -g.T[..., None])[..., 0].T
-                except np.linalg.LinAlgError:
-                    step = np.stack([np.linalg.lstsq(J_safe[i], -g[:, i], rcond=None)[0]
-                                     for i in range(m)], axis=1)
-            step[:, ~active | bad] = 0.0
-            step[~np.isfinite(step)] = 0.0
-            scale = np.ones(m)
-            accepted = ~active | bad
-            for _ in range(10):
-                trial = z + scale * step
-                n_t = np.abs(self.residual_only(trial, a, theta)).max(axis=0)
-                n_t[~np.isfinite(n_t)] = np.inf
-                better = ~accepted & ((n_t < (1 - 1e-4 * scale) * norm) | (n_t < tolerance))
-                z[:, better] = trial[:, better]
-                norm[better] = n_t[better]
-                accepted |= better
-                if accepted.all():
-                    break
-                scale = np.where(accepted, scale, 0.5 * scale)
-            moved = accepted & active & ~bad
-            if not moved.any():
-                break
-            g, J = self.residual(z, a, theta)
+        z, norm, g, J = batched_newton(
+            z, g, J, lambda trial: np.abs(self.residual_only(trial, a, theta)).max(axis=0),
+            lambda point: self.residual(point, a, theta), tolerance, iterations)
         with np.errstate(all="ignore"):
             sign = np.sign(np.linalg.det(J))
         return z, norm <= tolerance * 10, sign
@@ -528,7 +498,10 @@ GALLERY_QUANTITIES = ("front.cornering_stiffness", "rear.cornering_stiffness", "
                                 "where the linear-range metrics are taken", low=0.05,
                                 high=6.0)))
 def steady_state_sensitivity(setup, parameters):
+    from scenarios.sweep import require_mf87
     p = setup.parameters()
+    require_mf87(p, "steady_state_sensitivity (derivatives with respect to the 1987 "
+                    "coefficients)")
     result = sensitivities(p, parameters.model, GALLERY_QUANTITIES,
                            speed_m_s=parameters.speed_m_s,
                            reference_lateral_acceleration_m_s2=

@@ -305,3 +305,51 @@ class SteadyStateSolver:
 
     def _lateral(self, z):
         return self.state_of(z).outputs["lateral_acceleration_m_s2"]
+
+
+def batched_newton(z, g, J, residual_norm, evaluate, tolerance, iterations, eligible=None):
+    """Damped Newton on M independent systems at once (columns of z (nz, M)), with backtracking.
+
+    g (nz, M) and J (M, nz, nz) are the residual and jacobian at z; ``residual_norm(trial)`` gives
+    the max-norm (M,) of the residual at a trial point, ``evaluate(z)`` the pair (g, J) at an
+    accepted point (the jacobian is evaluated at accepted points only). A column is iterated while
+    it is ``eligible`` and its norm exceeds ``tolerance``; a step is halved up to 10 times until
+    the norm falls by the Armijo factor (1 - 1e-4 s) or below the tolerance. A column with a
+    non-finite jacobian does not move. Shared by scenarios.sweep and scenarios.sensitivity.
+    Returns (z, norm (M,), g, J) at the last accepted points (z is updated in place).
+    """
+    m, nz = z.shape[1], z.shape[0]
+    norm = np.abs(g).max(axis=0)
+    norm[~np.isfinite(norm)] = np.inf
+    eligible = np.ones(m, bool) if eligible is None else eligible
+    for _ in range(iterations):
+        active = eligible & (norm > tolerance)
+        if not active.any():
+            break
+        with np.errstate(all="ignore"):
+            bad = ~np.all(np.isfinite(J.reshape(m, -1)), axis=1)
+            safe = np.where(bad[:, None, None], np.eye(nz), J)
+            try:
+                step = np.linalg.solve(safe, -g.T[..., None])[..., 0].T
+            except np.linalg.LinAlgError:
+                step = np.stack([np.linalg.lstsq(safe[i], -g[:, i], rcond=None)[0]
+                                 for i in range(m)], axis=1)
+        step[:, ~active | bad] = 0.0
+        step[~np.isfinite(step)] = 0.0
+        scale = np.ones(m)
+        accepted = ~active | bad
+        for _ in range(10):
+            trial = z + scale * step
+            n_t = np.asarray(residual_norm(trial), float).copy()
+            n_t[~np.isfinite(n_t)] = np.inf
+            better = ~accepted & ((n_t < (1 - 1e-4 * scale) * norm) | (n_t < tolerance))
+            z[:, better] = trial[:, better]
+            norm[better] = n_t[better]
+            accepted |= better
+            if accepted.all():
+                break
+            scale = np.where(accepted, scale, 0.5 * scale)
+        if not (accepted & active & ~bad).any():
+            break
+        g, J = evaluate(z)
+    return z, norm, g, J

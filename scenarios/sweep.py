@@ -84,6 +84,7 @@ import numpy as np
 
 from scenarios.errors import ScenarioError
 from scenarios.registry import Parameter, ScenarioResult, scenario
+from scenarios.steady_state_solver import batched_newton
 
 __all__ = ["SweepSpec", "SweepParameter", "SweepTable", "load_spec", "parse_spec", "design",
            "run", "main", "evaluate_chunk", "read_table", "plot", "Progress",
@@ -905,6 +906,8 @@ def apply_factors(t, factors: dict):
     import tyre as _tyre
     if not factors:
         return t
+    if not isinstance(t, _tyre.MF87Tyre):
+        return _variant_of_any_tyre(t, factors)
     c = t.coefficients
     changes: dict[str, dict] = {}
     for quantity, factor in factors.items():
@@ -914,6 +917,37 @@ def apply_factors(t, factors: dict):
     new = c.replace(**{kind: dataclasses.replace(getattr(c, kind), **fields)
                        for kind, fields in changes.items()})
     return _tyre.MF87Tyre(new)
+
+
+def require_mf87(p, what: str):
+    """ScenarioError (one line) unless both axles of vehicle parameters p carry 1987 tyres."""
+    import tyre as _tyre
+    for t in (p.tyre_front, p.tyre_rear):
+        if not isinstance(t, _tyre.MF87Tyre):
+            version = getattr(t, "version", None)
+            kind = f"MF {version}" if version else type(t).__name__
+            raise ScenarioError(f"{what} needs a 1987 (MF87) tyre; got "
+                                f"{getattr(t, 'name', t)} ({kind})")
+
+
+def _variant_of_any_tyre(t, factors: dict):
+    """A tyre other than the 1987 one (e.g. a .tir MF 6.1 tyre) through its own
+    ``variant(**factors)`` (scaling factors); coefficient fields (``side_force.a3``), the 1987
+    shape/curvature quantities and symbolic factors need a 1987 tyre: ScenarioError."""
+    import tyre as _tyre
+    name = f"{t.name} (MF {t.version})" if getattr(t, "version", None) else repr(t)
+    own = [q for q in factors if q in _OWN_QUANTITIES or "." in q]
+    symbolic = [q for q, v in factors.items()
+                if not isinstance(v, (int, float, np.ndarray, list, tuple))]
+    if own or symbolic or not hasattr(t, "variant"):
+        what = (", ".join(own) if own else
+                f"{', '.join(symbolic)} as a CasADi symbol (exact sensitivities)" if symbolic
+                else "tyre factors")
+        raise ScenarioError(f"{what} needs a 1987 (MF87) tyre; got {name}")
+    try:
+        return t.variant(**factors)
+    except _tyre.TyreError as error:
+        raise ScenarioError(f"{', '.join(factors)} on {name}: {error}".splitlines()[0]) from None
 
 
 def axle_factors(inputs: dict) -> tuple[dict, dict]:
@@ -1115,41 +1149,15 @@ def steer_for_lateral_acceleration(model, x0, force, speed, target, levels=2,
         z[nd] = np.where(z[nd] == 0.0, L * level / speed ** 2, z[nd])
         z[ir] = np.where(z[ir] == 0.0, level / speed, z[ir])
         g = residual(z, level)
-        norm = np.abs(g).max(axis=0)
-        norm[~np.isfinite(norm)] = np.inf
         J = jacobian(z, g, level)
-        for _ in range(iterations):
-            active = ok & (norm > tolerance)
-            if not active.any():
-                break
-            with np.errstate(all="ignore"):
-                bad = ~np.all(np.isfinite(J.reshape(m, -1)), axis=1)
-                safe = np.where(bad[:, None, None], np.eye(nz), J)
-                try:
-                    step = np.linalg.solve(safe, -g.T[..., None])[..., 0].T
-                except np.linalg.LinAlgError:
-                    step = np.stack([np.linalg.lstsq(safe[i], -g[:, i], rcond=None)[0]
-                                     for i in range(m)], axis=1)
-            step[:, ~active | bad] = 0.0
-            step[~np.isfinite(step)] = 0.0
-            scale = np.ones(m)
-            accepted = ~active | bad
-            for _ in range(10):
-                trial = z + scale * step
-                g_t = residual(trial, level)
-                n_t = np.abs(g_t).max(axis=0)
-                n_t[~np.isfinite(n_t)] = np.inf
-                better = ~accepted & ((n_t < (1 - 1e-4 * scale) * norm) | (n_t < tolerance))
-                z[:, better] = trial[:, better]
-                norm[better] = n_t[better]
-                accepted |= better
-                if accepted.all():
-                    break
-                scale = np.where(accepted, scale, 0.5 * scale)
-            if not (accepted & active & ~bad).any():
-                break
-            g = residual(z, level)
-            J = jacobian(z, g, level)
+
+        def evaluate(point, level=level):
+            g_point = residual(point, level)
+            return g_point, jacobian(point, g_point, level)
+
+        z, norm, g, J = batched_newton(
+            z, g, J, lambda trial, level=level: np.abs(residual(trial, level)).max(axis=0),
+            evaluate, tolerance, iterations, eligible=ok)
         with np.errstate(all="ignore"):
             sign = np.sign(np.linalg.det(J))
         if sign0 is None:
@@ -1280,9 +1288,11 @@ def sweep_cornering_stiffness(setup, parameters):
                            "high": parameters.high_factor, "count": parameters.count}
                           for n in names]}
     spec = parse_spec(data, "sweep_cornering_stiffness")
+    p = base_parameters(spec)
+    # the exact understeer gradients below differentiate the 1987 coefficients (CasADi)
+    require_mf87(p, "sweep_cornering_stiffness (exact gradients through the 1987 coefficients)")
     with tempfile.TemporaryDirectory() as folder:
         table = run(spec, folder, workers=1, progress=False)
-    p = base_parameters(spec)
     equations = sensitivity.cached_equations(p, parameters.model, names, parameters.speed_m_s)
     theta = np.stack([table.columns[n] for n in names])
     z, ok, _ = equations.solve(1.0, theta)

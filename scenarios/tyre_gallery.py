@@ -23,6 +23,16 @@ def _result(output):
     return ScenarioResult(dict(metrics), dict(columns), figure)
 
 
+def needs_mf87(t, what: str):
+    """ScenarioError (one line) unless t carries 1987 coefficients (MF87Coefficients)."""
+    from tyre.coefficients import MF87Coefficients
+    if not isinstance(getattr(t, "coefficients", None), MF87Coefficients):
+        version = getattr(t, "version", None)
+        kind = f"MF {version}" if version else type(t).__name__
+        raise ScenarioError(f"{what} needs a 1987 (MF87) tyre; got {getattr(t, 'name', t)} "
+                            f"({kind})")
+
+
 def _loads(values):
     return tuple(float(v) for v in values)
 
@@ -58,6 +68,7 @@ def tyre_slope_and_trail(setup, p):
           uses_vehicle=False)
 def tyre_basic_curves(setup, p):
     t = setup.tyre_object()
+    needs_mf87(t, "tyre_basic_curves (the 1987 normalized slip, eqs. 16, 19)")
     return _result(_plots().normalized_basic_curves(t, loads_n=_loads(p.loads_n),
                                                     sigma_star_max=p.sigma_star_max))
 

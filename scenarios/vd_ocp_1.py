@@ -276,7 +276,9 @@ def run_scenario(setup, values):
         "solve_time_s": result.solve_time_s,
         "build_time_s": result.build_time_s,
         "solver_status": result.status,
-        "constraint_violation": result.constraint_violation,
+        # largest excess over any constraint row's bounds, in the unit of the row named by
+        # worst_constraint (the rows mix units; see scenarios.ocp.OCPResult.metrics)
+        "max_constraint_violation": result.constraint_violation,
         "worst_constraint": result.worst_constraint,
         "minimum_speed_m_s": float(np.min(result.states[STATE_NAMES[0]])),
         "exit_speed_m_s": float(result.states[STATE_NAMES[0]][-1]),

@@ -51,8 +51,59 @@ def _label(fz):
     return f"$F_z$ = {fz / 1000:g} kN"
 
 
+def _slug(text):
+    """A metric/column name part: lower case, words joined by underscores ("2.5" -> "2p5")."""
+    import re
+    return re.sub(r"[^a-z0-9]+", "_", text.lower().replace(".", "p")).strip("_")
+
+
 def _key(fz):
     return f"fz{int(round(fz))}n"
+
+
+def _is_mf87(tyre):
+    """True when the tyre carries 1987 coefficients (the closed forms of tyre.derived apply)."""
+    from tyre.coefficients import MF87Coefficients
+    return isinstance(getattr(tyre, "coefficients", None), MF87Coefficients)
+
+
+def _derivative(function, x, step):
+    """Central difference of function at x (numpy arrays) with the given step."""
+    return (function(x + step) - function(x - step)) / (2.0 * step)
+
+
+def _typifying(tyre, fz, gamma):
+    """The typifying quantities of the pure-slip curves at load fz [N] and camber gamma [rad].
+
+    A 1987 tyre has closed forms (tyre.derived); any other Tyre (e.g. a .tir MF 6.1 tyre) gets
+    them from its force functions: stiffnesses from its own cornering/longitudinal stiffness or a
+    central difference at zero slip (step 1e-6), peaks and peak slips as the largest value on a
+    dense grid (alpha in [0, 45] deg by 0.005 deg, braking kappa in [-1, 0] by 1e-5); the
+    aligning stiffness is dMz0/dalpha at zero slip (negative, ISO-W sign as tyre.derived's).
+    """
+    if _is_mf87(tyre):
+        return {"cornering_stiffness": tyre.cornering_stiffness(fz, gamma),
+                "longitudinal_stiffness": tyre.longitudinal_stiffness(fz),
+                "aligning_stiffness": tyre.aligning_stiffness(fz, gamma),
+                "peak_side_force": tyre.peak_side_force(fz, gamma),
+                "peak_longitudinal_force": tyre.peak_longitudinal_force(fz),
+                "peak_aligning_torque": tyre.peak_aligning_torque(fz, gamma),
+                "peak_slip_angle": tyre.peak_slip_angle(fz, gamma),
+                "peak_slip_ratio": tyre.peak_slip_ratio(fz)}
+    alpha = np.linspace(0.0, 45.0 * DEG, 9001)
+    kappa = np.linspace(-1.0, 0.0, 100001)
+    fy = np.asarray(tyre.fy0(alpha, fz, gamma), float)
+    mz = np.asarray(tyre.mz0(alpha, fz, gamma), float)
+    fx = np.asarray(tyre.fx0(kappa, fz), float)
+    i, j = int(np.argmax(fy)), int(np.argmin(fx))
+    h = 1e-6
+    return {"cornering_stiffness": tyre.cornering_stiffness(fz, gamma),
+            "longitudinal_stiffness": tyre.longitudinal_stiffness(fz),
+            "aligning_stiffness": float(_derivative(
+                lambda a: np.asarray(tyre.mz0(a, fz, gamma), float), np.array([0.0]), h)[0]),
+            "peak_side_force": fy[i], "peak_longitudinal_force": -fx[j],
+            "peak_aligning_torque": float(mz[int(np.argmax(np.abs(mz)))]),  # signed
+            "peak_slip_angle": alpha[i], "peak_slip_ratio": kappa[j]}  # braking: < 0
 
 
 def pure_slip(tyre, loads_n=LOADS_N, alpha_max_deg=15.0, kappa_range_percent=(-100.0, 50.0),
@@ -78,15 +129,16 @@ def pure_slip(tyre, loads_n=LOADS_N, alpha_max_deg=15.0, kappa_range_percent=(-1
         columns[f"side_force_n_{k}"] = fy
         columns[f"aligning_torque_n_m_{k}"] = mz
         columns[f"longitudinal_force_n_{k}"] = fx
+        q = _typifying(tyre, fz, gamma)
         values = {
-            f"cornering_stiffness_n_per_deg_{k}": tyre.cornering_stiffness(fz, gamma) * DEG,
-            f"longitudinal_stiffness_n_per_percent_{k}": tyre.longitudinal_stiffness(fz) / 100,
-            f"aligning_stiffness_n_m_per_deg_{k}": tyre.aligning_stiffness(fz, gamma) * DEG,
-            f"peak_side_force_n_{k}": tyre.peak_side_force(fz, gamma),
-            f"peak_longitudinal_force_n_{k}": tyre.peak_longitudinal_force(fz),
-            f"peak_aligning_torque_n_m_{k}": tyre.peak_aligning_torque(fz, gamma),
-            f"peak_slip_angle_deg_{k}": tyre.peak_slip_angle(fz, gamma) / DEG,
-            f"peak_slip_ratio_percent_{k}": tyre.peak_slip_ratio(fz) * 100,
+            f"cornering_stiffness_n_per_deg_{k}": q["cornering_stiffness"] * DEG,
+            f"longitudinal_stiffness_n_per_percent_{k}": q["longitudinal_stiffness"] / 100,
+            f"aligning_stiffness_n_m_per_deg_{k}": q["aligning_stiffness"] * DEG,
+            f"peak_side_force_n_{k}": q["peak_side_force"],
+            f"peak_longitudinal_force_n_{k}": q["peak_longitudinal_force"],
+            f"peak_aligning_torque_n_m_{k}": q["peak_aligning_torque"],
+            f"peak_slip_angle_deg_{k}": q["peak_slip_angle"] / DEG,
+            f"peak_slip_ratio_percent_{k}": q["peak_slip_ratio"] * 100,
         }
         metrics.update({name: float(v) for name, v in values.items()})
         rows.append([f"{fz / 1000:g}", f"{values[f'cornering_stiffness_n_per_deg_{k}']:.0f}",
@@ -118,15 +170,22 @@ def pure_slip(tyre, loads_n=LOADS_N, alpha_max_deg=15.0, kappa_range_percent=(-1
 
 
 def slope_and_trail(tyre, loads_n=LOADS_N, alpha_max_deg=15.0):
-    """dFy0/dalpha and pneumatic trail against slip angle and side force (Figs. 9-12)."""
-    c = tyre.coefficients
+    """dFy0/dalpha and pneumatic trail against slip angle and side force (Figs. 9-12).
+
+    A 1987 tyre uses the closed forms of tyre.derived; any other Tyre its force functions: the
+    slope by a central difference (step 1e-6 rad), the trail -Mz0/Fy0 with its limit at alpha = 0
+    taken from the first grid point (-dMz0/dalpha / dFy0/dalpha at zero slip, l'Hopital).
+    """
     alpha_deg = np.linspace(0.0, alpha_max_deg, _POINTS)
     alpha = alpha_deg * DEG
     fig, axes = _figure(2, 2, f"Slope of the side force and pneumatic trail, {tyre.name}")
     columns = {"slip_angle_deg": alpha_deg}
     metrics = {}
     for fz, colour in zip(loads_n, _colours(len(loads_n))):
-        fy, dfy, mz, trail = derived.slope_and_trail(c, alpha, fz)
+        if _is_mf87(tyre):
+            fy, dfy, mz, trail = derived.slope_and_trail(tyre.coefficients, alpha, fz)
+        else:
+            fy, dfy, mz, trail = _slope_and_trail_numeric(tyre, alpha, fz)
         k = _key(fz)
         axes[0, 0].plot(alpha_deg, dfy * DEG, color=colour, label=_label(fz))
         axes[0, 1].plot(fy, dfy * DEG, color=colour, label=_label(fz))
@@ -156,8 +215,29 @@ def slope_and_trail(tyre, loads_n=LOADS_N, alpha_max_deg=15.0):
     return fig, columns, metrics
 
 
+def _slope_and_trail_numeric(tyre, alpha, fz, step=1e-6):
+    """(Fy0, dFy0/dalpha, Mz0, t) of any Tyre from its force functions (zero camber)."""
+    fy0 = lambda a: np.asarray(tyre.fy0(a, fz, 0.0), float)  # noqa: E731
+    mz0 = lambda a: np.asarray(tyre.mz0(a, fz, 0.0), float)  # noqa: E731
+    fy, mz = fy0(alpha), mz0(alpha)
+    dfy = _derivative(fy0, alpha, step)
+    small = np.abs(fy) < 1e-9 * max(1.0, float(np.max(np.abs(fy))))
+    with np.errstate(all="ignore"):
+        trail = np.where(small, -_derivative(mz0, alpha, step) / dfy,
+                         -mz / np.where(small, 1.0, fy))
+    return fy, dfy, mz, trail
+
+
 def normalized_basic_curves(tyre, loads_n=LOADS_N, sigma_star_max=4.0):
-    """The basic curves Fx0, Fy0 against normalized slip sigma* (Fig. 15; eqs. 16, 19)."""
+    """The basic curves Fx0, Fy0 against normalized slip sigma* (Fig. 15; eqs. 16, 19).
+
+    The normalized slip and the basic curves are the 1987 model's combined-slip construction:
+    a tyre without 1987 coefficients raises tyre.TyreError.
+    """
+    if not _is_mf87(tyre):
+        from tyre.errors import TyreError
+        raise TyreError(f"normalized basic curves need a 1987 (MF87) tyre; got {tyre.name}"
+                        f" (MF {getattr(tyre, 'version', '?')})")
     c = tyre.coefficients
     s = np.linspace(0.0, sigma_star_max, _POINTS)
     fig, axes = _figure(1, 2, f"Normalized basic characteristics, {tyre.name}", height=4.6)
@@ -182,7 +262,9 @@ def normalized_basic_curves(tyre, loads_n=LOADS_N, sigma_star_max=4.0):
     _style(axes[0, 1], r"normalized slip $\sigma^*$ [-]", "basic force / its peak [-]",
            r"Both peak at $\sigma^*$ = 1")
     axes[0, 0].legend(fontsize=7, ncol=2, loc="lower right")
-    axes[0, 1].axvline(1.0, color="0.4", linestyle=":", linewidth=0.8)
+    axes[0, 1].axvline(1.0, color="0.4", linestyle=":", linewidth=0.8,
+                       label=r"$\sigma^*$ = 1 (peak)")
+    axes[0, 1].legend(fontsize=7, ncol=2, loc="lower right")
     return fig, columns, metrics
 
 
@@ -215,15 +297,16 @@ def combined_slip(tyre, alphas_deg=(2.0, 5.0), fz=4000.0, kappa_min_percent=-100
             axes[0, 1].plot(fx, fy, color=colour, linestyle=style, label=name)
             axes[1, 0].plot(fx, mz, color=colour, linestyle=style, label=name)
             axes[1, 1].plot(kappa_pct, mz, color=colour, linestyle=style, label=name)
-            key = f"alpha{alpha_deg:g}deg" + (f"_{label}" if label else "")
-            columns[f"longitudinal_force_n_{key}"] = fx
-            columns[f"side_force_n_{key}"] = fy
-            columns[f"aligning_torque_n_m_{key}"] = mz
+            # names: quantity, the case (slip angle, combination law), the unit last
+            key = _slug(f"alpha_{alpha_deg:g}deg" + (f"_{label}" if label else ""))
+            columns[f"longitudinal_force_{key}_n"] = fx
+            columns[f"side_force_{key}_n"] = fy
+            columns[f"aligning_torque_{key}_n_m"] = mz
             i = int(np.argmin(fx))
-            metrics[f"largest_brake_force_n_{key}"] = float(-fx[i])
-            metrics[f"slip_ratio_at_largest_brake_force_percent_{key}"] = float(kappa_pct[i])
-            metrics[f"side_force_at_zero_slip_ratio_n_{key}"] = float(fy[-1])
-            metrics[f"side_force_at_lock_n_{key}"] = float(fy[0])
+            metrics[f"largest_brake_force_{key}_n"] = float(-fx[i])
+            metrics[f"slip_ratio_at_largest_brake_force_{key}_percent"] = float(kappa_pct[i])
+            metrics[f"side_force_at_zero_slip_ratio_{key}_n"] = float(fy[-1])
+            metrics[f"side_force_at_lock_{key}_n"] = float(fy[0])
     _style(axes[0, 0], r"slip ratio $\kappa$ [%]  (< 0 braking)", "force [N]",
            r"$F_x$, $F_y$ against slip ratio (cf. Figs. 19-20)")
     _style(axes[0, 1], r"longitudinal force $F_x$ [N]", r"side force $F_y$ [N]",

@@ -48,6 +48,8 @@ clipped: a lifted wheel (Fz <= 0) gets no force from the tyre.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from tyre import backend as _backend
@@ -96,6 +98,115 @@ def tyre_function(t):
     if unchecked is not None:
         return unchecked
     return lambda kappa, alpha, fz, gamma, bk=None: t.forces(kappa, alpha, fz, gamma)
+
+
+def check_speed(speed_m_s, what="speed_m_s"):
+    """The speed as a float, or VehicleError unless it is a finite number > 0 m/s."""
+    try:
+        value = float(speed_m_s)
+    except (TypeError, ValueError):
+        raise VehicleError(f"{what} = {speed_m_s!r}; expected a number of m/s in (0, inf)") \
+            from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise VehicleError(f"{what} = {speed_m_s!r} m/s; expected a finite speed in "
+                           f"(0, inf) m/s")
+    return value
+
+
+def check_finite(what, value, unit):
+    """VehicleError unless every entry of a numeric value is finite (symbols pass through)."""
+    if _backend.is_symbolic(value):
+        return
+    try:
+        values = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise VehicleError(f"{what} = {value!r}; expected a finite number of {unit}") from None
+    if not np.all(np.isfinite(values)):
+        bad = float(values[~np.isfinite(values)].ravel()[0])
+        raise VehicleError(f"{what} = {bad!r} {unit}; expected a finite number of {unit}")
+
+
+KAPPA_SEARCH_DRIVE = 1.0     # the generic slip inversion searches kappa in [-0.95, 1.0]
+KAPPA_SEARCH_BRAKE = 0.95
+SLIP_STEP_FOR_SLOPE = 1e-6   # forward-difference step of the slope dFx/dkappa
+SLIP_INVERSION_STEPS = 12    # safeguarded Newton steps (each: two tyre evaluations)
+
+
+def slip_ratio_for_force(t, fx_target, fz, bk, steps=SLIP_INVERSION_STEPS):
+    """The slip ratio kappa [1] at which the tyre's pure longitudinal force (its combined model at
+    zero slip angle and camber, through ``forces_unchecked``) is fx_target [N] at load fz [N].
+
+    Tyre-agnostic: only the tyre's own equations are evaluated, no coefficient is read. A fixed
+    number of safeguarded Newton steps (Newton-Raphson kept inside a bisection bracket, as in
+    Press et al., Numerical Recipes, 3rd ed., 2007, sec. 9.4 ``rtsafe``), written without value
+    branches (bk.where) so that it serves floats, numpy arrays and CasADi expressions. With
+    s = sign(fx_target - Fx(0)) the search runs along z = s kappa in [0, z_max] (z_max = 1.0
+    driving, 0.95 braking) on F(z) = s (Fx(s z) - fx_target); the slope is a forward difference
+    (step 1e-6) of the tyre's own curve. A point with F < 0 on the rising branch (slope > 0)
+    moves the near end of the bracket, any other the far end; a Newton step leaving the bracket
+    is replaced by bisection. The iteration therefore converges to the smallest slip giving the
+    force on the rising branch, and a command beyond the tyre's peak ends at the peak's slip
+    (bisection there: within z_max 2^-steps). A lifted wheel (no force at any slip) gets 0.
+    """
+    f = tyre_function(t)
+    zero = 0.0 * fx_target + 0.0 * fz
+
+    def force(kappa):
+        return f(kappa, zero, fz, zero, bk)[0]
+
+    f0 = force(zero)
+    s = bk.where(fx_target >= f0, 1.0, -1.0)
+    lo = zero
+    hi = bk.where(fx_target >= f0, KAPPA_SEARCH_DRIVE, KAPPA_SEARCH_BRAKE) + zero
+    z = zero
+    h = SLIP_STEP_FOR_SLOPE
+    value = s * (f0 - fx_target)
+    for step in range(steps):
+        if step > 0:
+            value = s * (force(s * z) - fx_target)
+        slope = (s * (force(s * (z + h)) - fx_target) - value) / h
+        rising = slope > 0.0
+        near = bk.where(value < 0.0, bk.where(rising, 1.0, 0.0), 0.0)   # z below the answer
+        lo = bk.where(near > 0.5, z, lo)
+        hi = bk.where(near > 0.5, hi, z)
+        mid = 0.5 * (lo + hi)
+        newton = z - value / bk.where(rising, slope, 1.0)
+        inside = bk.where(newton >= lo, bk.where(newton <= hi, 1.0, 0.0), 0.0)
+        z = bk.where(rising, bk.where(inside > 0.5, newton, mid), mid)
+    return s * z
+
+
+def named_outputs(bk, vx, vy, yaw_rate, ax_body, ay_body, steer, axles, drag, rolling,
+                  residual, extra=()):
+    """The output signals both planar models report under the same names (the contract).
+
+    axles: {"front": (slip angle [rad], axle load [N], Fx [N], Fy [N]), "rear": (...)} with the
+    axle's forces in the wheel frame summed over its tyres; extra: further (name, value) pairs
+    of the model, placed after the common ones.
+    """
+    o = {
+        "speed_m_s": bk.sqrt(vx * vx + vy * vy),
+        "longitudinal_velocity_m_s": vx,
+        "lateral_velocity_m_s": vy,
+        "yaw_rate_rad_s": yaw_rate,
+        "sideslip_angle_rad": bk.atan2(vy, vx),
+        "lateral_acceleration_m_s2": ay_body,
+        "longitudinal_acceleration_m_s2": ax_body,
+        "steer_angle_rad": steer,
+    }
+    for axle in ("front", "rear"):
+        o[f"slip_angle_{axle}_rad"] = axles[axle][0]
+    for axle in ("front", "rear"):
+        o[f"axle_load_{axle}_n"] = axles[axle][1]
+    for axle in ("front", "rear"):
+        o[f"tyre_force_x_{axle}_n"] = axles[axle][2]
+        o[f"tyre_force_y_{axle}_n"] = axles[axle][3]
+    o["drag_force_n"] = drag
+    o["rolling_resistance_force_n"] = rolling
+    o["load_transfer_residual_m_s2"] = residual
+    for name, value in extra:
+        o[name] = value
+    return o
 
 
 def slip_speed(vx, v0, bk):

@@ -42,7 +42,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import OdeSolver, solve_ivp
 
 from vehicle.errors import VehicleError
 
@@ -134,6 +134,52 @@ def _controller_function(model, controller):
     return lambda t, x: u
 
 
+SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")   # scipy's list
+CASADI_SOLVERS = ("cvodes", "idas", "rk", "collocation")
+
+
+def _check_x0(model, x0, batch=False):
+    """x0 as a float array of the model's shape with finite entries, else VehicleError."""
+    try:
+        x = np.array(x0, dtype=float)
+    except (TypeError, ValueError):
+        raise VehicleError(f"x0 = {x0!r}; expected numbers, the states {model.state_names}") \
+            from None
+    if batch and x.ndim == 1:
+        x = x[:, None]
+    expected = f"({model.n_states}, M)" if batch else f"({model.n_states},)"
+    if (x.ndim != (2 if batch else 1)) or x.shape[0] != model.n_states:
+        raise VehicleError(f"x0 has shape {np.shape(x0)}; expected {expected} states "
+                           f"{model.state_names}")
+    bad = ~np.isfinite(x)
+    if bad.any():
+        row = int(np.argwhere(bad)[0][0])
+        raise VehicleError(f"x0 has the non-finite value {float(x[bad].ravel()[0])!r} in state "
+                           f"{model.state_names[row]!r}; expected finite values in SI units")
+    return x
+
+
+def _check_controller(model, control, x0, t0=0.0, batch_size=None):
+    """Call the controller once at (t0, x0) before integrating: VehicleError naming the problem
+    if it raises a VehicleError or returns an input of the wrong shape."""
+    try:
+        u = np.asarray(control(t0, x0), dtype=float)
+    except (TypeError, ValueError) as error:
+        raise VehicleError(f"controller(t={t0:g} s, x0) did not return numbers: {error}") \
+            from None
+    m = model.n_inputs
+    allowed = [(m,)] if batch_size is None else [(m,), (m, batch_size)]
+    if u.shape not in allowed:
+        raise VehicleError(f"controller(t={t0:g} s, x0) returned shape {u.shape}; expected "
+                           f"{' or '.join(str(a) for a in allowed)} inputs {model.input_names}")
+
+
+def _check_tolerances(rtol, atol):
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        if not (np.all(np.isfinite(value)) and np.all(np.asarray(value) > 0)):
+            raise VehicleError(f"{name} = {value!r}; expected a finite tolerance > 0")
+
+
 def _histories(model, t, x, u):
     states = {name: x[i] for i, name in enumerate(model.state_names)}
     inputs = {name: u[i] for i, name in enumerate(model.input_names)}
@@ -158,21 +204,37 @@ def simulate(model, x0, t_end, controller, method="LSODA", rtol=1e-8, atol=1e-8,
     """Integrate one vehicle from x0 over [0, t_end] with scipy.integrate.solve_ivp.
 
     controller(t, x) -> u (numpy, shape (m,)) or a constant input array. t_eval defaults to a
-    grid of output_dt. Failures (solver failure, non-finite state, an exception in the
-    controller or the rhs) return status "failed" with a message.
+    grid of output_dt. Caller mistakes are checked before integrating and raise VehicleError
+    (a method not in scipy's list, x0 of the wrong shape or not finite, a controller whose
+    output at (0, x0) has the wrong shape, bad tolerances or t_eval). Failures during the
+    integration (solver failure, non-finite state, an exception in the controller or the rhs)
+    return status "failed" with a message.
     """
     start = time.perf_counter()
-    x0 = np.asarray(x0, dtype=float)
-    if x0.shape != (model.n_states,):
-        raise VehicleError(f"x0 has shape {x0.shape}; expected ({model.n_states},) states "
-                           f"{model.state_names}")
-    if not t_end > 0:
-        raise VehicleError(f"t_end = {t_end!r} s; expected > 0 s")
+    x0 = _check_x0(model, x0)
+    if not (np.isfinite(t_end) and t_end > 0):
+        raise VehicleError(f"t_end = {t_end!r} s; expected a finite time > 0 s")
+    if isinstance(method, str):
+        if method not in SOLVE_IVP_METHODS:
+            raise VehicleError(f"method = {method!r}; expected one of scipy solve_ivp's "
+                               f"{SOLVE_IVP_METHODS} (or an OdeSolver class)")
+    elif not (isinstance(method, type) and issubclass(method, OdeSolver)):
+        raise VehicleError(f"method = {method!r}; expected one of {SOLVE_IVP_METHODS} or a "
+                           f"scipy.integrate.OdeSolver subclass")
+    _check_tolerances(rtol, atol)
+    if not max_step > 0:
+        raise VehicleError(f"max_step = {max_step!r} s; expected > 0 s")
     control = _controller_function(model, controller)
+    _check_controller(model, control, x0)
     if t_eval is None:
+        if not (np.isfinite(output_dt) and output_dt > 0):
+            raise VehicleError(f"output_dt = {output_dt!r} s; expected a finite step > 0 s")
         count = max(int(round(t_end / output_dt)), 1)
         t_eval = np.linspace(0.0, t_end, count + 1)
     t_eval = np.asarray(t_eval, dtype=float)
+    if (t_eval.ndim != 1 or not np.all(np.isfinite(t_eval)) or np.any(np.diff(t_eval) < 0)
+            or (t_eval.size and (t_eval[0] < 0.0 or t_eval[-1] > t_end))):
+        raise VehicleError(f"t_eval must be a sorted 1-D array of times in [0, {t_end!r}] s")
     calls = [0]
 
     def fun(t, x):
@@ -227,11 +289,7 @@ def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1
     solve_ivp runs. Element-wise like the rest: a case's result does not depend on M.
     """
     start = time.perf_counter()
-    x = np.array(x0, dtype=float)
-    if x.ndim == 1:
-        x = x[:, None]
-    if x.ndim != 2 or x.shape[0] != model.n_states:
-        raise VehicleError(f"x0 has shape {np.shape(x0)}; expected ({model.n_states}, M)")
+    x = _check_x0(model, x0, batch=True)
     if not dt > 0 or not t_end > 0:
         raise VehicleError(f"dt = {dt!r} s, t_end = {t_end!r} s; expected both > 0 s")
     steps = int(round(t_end / dt))
@@ -242,6 +300,7 @@ def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1
     save_every = max(int(save_every), 1)
     control = _controller_function(model, controller)
     M = x.shape[1]
+    _check_controller(model, control, x, batch_size=M)
     saved_t, saved_x, saved_u = [], [], []
     evaluations = 0
 
@@ -421,13 +480,18 @@ def simulate_casadi(model, x0, t_grid, controller=None, u_grid=None, solver="cvo
     """
     start = time.perf_counter()
     t_grid = np.asarray(t_grid, dtype=float)
-    x0 = np.asarray(x0, dtype=float)
-    if t_grid.ndim != 1 or len(t_grid) < 2 or np.any(np.diff(t_grid) <= 0):
-        raise VehicleError("t_grid must be an increasing 1-D array of at least two times in s")
-    if x0.shape != (model.n_states,):
-        raise VehicleError(f"x0 has shape {x0.shape}; expected ({model.n_states},)")
+    x0 = _check_x0(model, x0)
+    if (t_grid.ndim != 1 or len(t_grid) < 2 or not np.all(np.isfinite(t_grid))
+            or np.any(np.diff(t_grid) <= 0)):
+        raise VehicleError("t_grid must be an increasing 1-D array of at least two finite "
+                           "times in s")
     if (controller is None) == (u_grid is None):
         raise VehicleError("give exactly one of controller and u_grid")
+    if solver not in CASADI_SOLVERS:
+        raise VehicleError(f"solver = {solver!r}; expected one of CasADi's {CASADI_SOLVERS}")
+    _check_tolerances(rtol, atol)
+    if controller is not None:
+        _check_controller(model, _controller_function(model, controller), x0, t_grid[0])
     intervals = len(t_grid) - 1
     durations = np.diff(t_grid)
     try:

@@ -17,10 +17,13 @@ Quasi-static longitudinal load transfer Fzf = m g b/L - m h a_x / L (Fzr the com
 with the accelerations as described in :mod:`vehicle.model`. No lateral load transfer (one track).
 
 **Longitudinal force to slip** (there are no wheel-spin states). Each tyre's slip ratio is the one
-that gives the commanded longitudinal force (half the axle's share) in *pure* slip: the basic
-curve Fx0 = D sin(C arctan(B phi)) (eq. 5 with the brake-force laws) inverted in closed form up to
-the last Newton solve of (1-E) u + E arctan(u) = tan(arcsin(F/D)/C) for u = B kappa; a command
-beyond the tyre's peak D is held at 0.999 D (the one non-smooth spot, documented here). The tyre's
+that gives the commanded longitudinal force (half the axle's share) in *pure* slip. For a 1987
+tyre: the basic curve Fx0 = D sin(C arctan(B phi)) (eq. 5 with the brake-force laws) inverted in
+closed form up to the last Newton solve of (1-E) u + E arctan(u) = tan(arcsin(F/D)/C) for
+u = B kappa; a command beyond the tyre's peak D is held at 0.999 D (the one non-smooth spot,
+documented here). Any other tyre (e.g. an MF 6.1/6.2/5.2 ``.tir`` tyre): a fixed number of
+safeguarded Newton steps on the tyre's own pure-slip force (vehicle.model.slip_ratio_for_force);
+a command beyond its peak ends at the peak's slip. The tyre's
 *combined* model (eqs. 14-30) is then evaluated at that kappa and the axle's slip angle: in
 cornering the delivered longitudinal force falls below the command and the side force is reduced,
 as the paper's combined model prescribes for a given slip ratio. Outputs report both.
@@ -45,19 +48,37 @@ from tyre import backend as _backend
 from tyre import mf87
 
 from vehicle.errors import VehicleError
-from vehicle.model import (Model, bounded_guess, cos_sin, derivative_at_zero, path_rates,
-                           solve_wheel_loads,
-                           slip_speed, stiffness_estimate, tyre_function)
+from vehicle.model import (Model, bounded_guess, check_finite, check_speed, cos_sin,
+                           derivative_at_zero, named_outputs, path_rates, slip_ratio_for_force,
+                           slip_speed, solve_wheel_loads, stiffness_estimate, tyre_function)
 
 FORCE_RATIO_MAX = 0.999   # commands beyond the pure-slip peak are held at this fraction of D
 NEWTON_STEPS = 8
 
 
-def pure_slip_ratio_for_force(t, fx_target, fz, bk):
-    """The slip ratio kappa at which the pure-slip curve gives fx_target [N] at load fz [N].
+def has_mf87_brake_force_laws(t) -> bool:
+    """True for the 1987 tyre family (tyre.MF87Tyre and its variants): the closed form applies."""
+    return hasattr(getattr(t, "coefficients", None), "brake_force")
 
-    Inverts eq. (5) with the brake-force laws (eqs. 6-11) on the rising branch, and the driving
-    extension of tyre.mf87 (a driving kappa acts as the braking slip kappa/(1+2 kappa)).
+
+def pure_slip_ratio_for_force(t, fx_target, fz, bk):
+    """The slip ratio kappa at which the tyre's pure-slip curve gives fx_target [N] at load fz [N].
+
+    Any tyre: :func:`vehicle.model.slip_ratio_for_force` (safeguarded Newton on the tyre's own
+    equations through its interface). A 1987 tyre (its brake-force laws are known) takes the
+    closed form :func:`mf87_slip_ratio_for_force` instead: the same answer (checked against each
+    other in tests/vehicle/test_single_track.py) at a fraction of the cost.
+    """
+    if has_mf87_brake_force_laws(t):
+        return mf87_slip_ratio_for_force(t, fx_target, fz, bk)
+    return slip_ratio_for_force(t, fx_target, fz, bk)
+
+
+def mf87_slip_ratio_for_force(t, fx_target, fz, bk):
+    """The closed-form inversion for a 1987 tyre (tyre.MF87Tyre): eq. (5) with the brake-force
+    laws (eqs. 6-11) on the rising branch, and the driving extension of tyre.mf87 (a driving
+    kappa acts as the braking slip kappa/(1+2 kappa)); commands beyond the peak D are held at
+    FORCE_RATIO_MAX D.
     """
     c = t.coefficients.brake_force
     fz_eval = bk.fmax(fz, mf87.FZ_FLOOR_N)
@@ -230,33 +251,13 @@ class SingleTrack(Model):
                 (1, 1, -(c_f + c_r) / (m * bk.abs(v_den_f))),
                 (2, 2, -(a * a * c_f + b * b * c_r) / (p.yaw_inertia_kg_m2 * bk.abs(v_den_r)))]
         if outputs:
-            speed = bk.sqrt(vx * vx + vy * vy)
-            o = {
-                "speed_m_s": speed,
-                "longitudinal_velocity_m_s": vx,
-                "lateral_velocity_m_s": vy,
-                "yaw_rate_rad_s": yaw_rate,
-                "sideslip_angle_rad": bk.atan2(vy, vx),
-                "lateral_acceleration_m_s2": ay_body,
-                "longitudinal_acceleration_m_s2": ax_body,
-                "steer_angle_rad": steer,
-                "longitudinal_force_command_n": force,
-                "slip_angle_front_rad": alpha_f,
-                "slip_angle_rear_rad": alpha_r,
-                "slip_ratio_front": kappa_f,
-                "slip_ratio_rear": kappa_r,
-                "axle_load_front_n": load_f,
-                "axle_load_rear_n": load_r,
-                "tyre_force_x_front_n": fx_f,
-                "tyre_force_y_front_n": fy_f,
-                "tyre_force_x_rear_n": fx_r,
-                "tyre_force_y_rear_n": fy_r,
-                "aligning_torque_front_n_m": mz_f,
-                "aligning_torque_rear_n_m": mz_r,
-                "drag_force_n": drag,
-                "rolling_resistance_force_n": rolling,
-                "load_transfer_residual_m_s2": residual,
-            }
+            o = named_outputs(
+                bk, vx, vy, yaw_rate, ax_body, ay_body, steer,
+                {"front": (alpha_f, load_f, fx_f, fy_f), "rear": (alpha_r, load_r, fx_r, fy_r)},
+                drag, rolling, residual,
+                extra=(("longitudinal_force_command_n", force), ("slip_ratio_front", kappa_f),
+                       ("slip_ratio_rear", kappa_r), ("aligning_torque_front_n_m", mz_f),
+                       ("aligning_torque_rear_n_m", mz_r)))
             for corner, axle_name in (("fl", "front"), ("fr", "front"), ("rl", "rear"),
                                       ("rr", "rear")):
                 o[f"wheel_load_{corner}_n"] = 0.5 * o[f"axle_load_{axle_name}_n"]
@@ -273,14 +274,17 @@ class SingleTrack(Model):
 
         The single-track has no rear steer; a numeric non-zero rear_steer_angle is rejected.
         Works on floats, numpy arrays (stacked along the first axis) and CasADi expressions; a
-        numeric steer beyond max_steer_rad raises VehicleError.
+        numeric steer beyond max_steer_rad or a non-finite numeric argument raises VehicleError.
         """
+        check_finite("rear_steer_angle", rear_steer_angle, "rad")
         if not _backend.is_symbolic(rear_steer_angle) and np.any(np.asarray(rear_steer_angle)):
             raise VehicleError(f"rear_steer_angle = {rear_steer_angle!r} rad; the single-track "
                                f"model has no rear steer (expected 0 rad)")
         if _backend.is_symbolic(steer_angle) or _backend.is_symbolic(longitudinal_force):
             import casadi
             return casadi.vertcat(steer_angle, longitudinal_force)
+        check_finite("steer_angle", steer_angle, "rad")
+        check_finite("longitudinal_force", longitudinal_force, "N")
         steer, force = np.broadcast_arrays(np.asarray(steer_angle, dtype=float),
                                            np.asarray(longitudinal_force, dtype=float))
         self.params.check_steer(steer)
@@ -291,8 +295,9 @@ class SingleTrack(Model):
         return np.asarray(u, dtype=float)[1]
 
     def straight_running(self, speed_m_s):
-        """(x0, u0): straight running at speed_m_s, the longitudinal command balancing the
-        resistances so that x0 is an equilibrium (solved, not estimated)."""
+        """(x0, u0): straight running at speed_m_s [m/s] (finite, > 0), the longitudinal command
+        balancing the resistances so that x0 is an equilibrium (solved, not estimated)."""
+        speed_m_s = check_speed(speed_m_s)
         x0 = self.state_vector(vx_m_s=speed_m_s)
         index = self.state_index("vx_m_s")
 

@@ -41,8 +41,8 @@ from scipy import optimize
 from tyre import backend as _backend
 
 from vehicle.errors import VehicleError
-from vehicle.model import (Model, bounded_guess, cos_sin, path_rates, slip_speed,
-                           solve_wheel_loads,
+from vehicle.model import (Model, bounded_guess, check_finite, check_speed, cos_sin,
+                           named_outputs, path_rates, slip_speed, solve_wheel_loads,
                            stiffness_estimate, tyre_function, wheel_slips)
 
 CORNERS = ("fl", "fr", "rl", "rr")
@@ -271,7 +271,6 @@ class TwoTrack(Model):
             q["jacobian_entries"] = entries
 
         if outputs:
-            speed = bk.sqrt(vx * vx + vy * vy)
             if self.load_transfer:
                 # the accelerations the loads were solved for vs those the final forces give
                 lon, lat_f = self.transfer_x[2], self.transfer_y[1]
@@ -282,28 +281,13 @@ class TwoTrack(Model):
                 residual = bk.sqrt((ax_body - ax_used) ** 2 + (ay_body - ay_used) ** 2)
             else:
                 residual = 0.0 * vx
-            o = {
-                "speed_m_s": speed,
-                "longitudinal_velocity_m_s": vx,
-                "lateral_velocity_m_s": vy,
-                "yaw_rate_rad_s": yaw_rate,
-                "sideslip_angle_rad": bk.atan2(vy, vx),
-                "lateral_acceleration_m_s2": ay_body,
-                "longitudinal_acceleration_m_s2": ax_body,
-                "steer_angle_rad": steer,
-                "rear_steer_angle_rad": rear_steer,
-                "slip_angle_front_rad": 0.5 * (alphas[0] + alphas[1]),
-                "slip_angle_rear_rad": 0.5 * (alphas[2] + alphas[3]),
-                "axle_load_front_n": loads[0] + loads[1],
-                "axle_load_rear_n": loads[2] + loads[3],
-                "tyre_force_x_front_n": forces[0][0] + forces[1][0],
-                "tyre_force_y_front_n": forces[0][1] + forces[1][1],
-                "tyre_force_x_rear_n": forces[2][0] + forces[3][0],
-                "tyre_force_y_rear_n": forces[2][1] + forces[3][1],
-                "drag_force_n": drag,
-                "rolling_resistance_force_n": rolling,
-                "load_transfer_residual_m_s2": residual,
-            }
+            o = named_outputs(
+                bk, vx, vy, yaw_rate, ax_body, ay_body, steer,
+                {"front": (0.5 * (alphas[0] + alphas[1]), loads[0] + loads[1],
+                           forces[0][0] + forces[1][0], forces[0][1] + forces[1][1]),
+                 "rear": (0.5 * (alphas[2] + alphas[3]), loads[2] + loads[3],
+                          forces[2][0] + forces[3][0], forces[2][1] + forces[3][1])},
+                drag, rolling, residual, extra=(("rear_steer_angle_rad", rear_steer),))
             for i, corner in enumerate(CORNERS):
                 o[f"wheel_steer_angle_{corner}_rad"] = deltas[i]
                 o[f"wheel_load_{corner}_n"] = loads[i]
@@ -339,13 +323,16 @@ class TwoTrack(Model):
     def control(self, steer_angle, longitudinal_force, rear_steer_angle=0.0):
         """Inputs from the high-level command (road-wheel steer [rad], total longitudinal tyre
         force [N], rear steer [rad]); numpy arrays broadcast and stack along the first axis,
-        CasADi expressions give a column. A numeric steer beyond max_steer_rad raises
-        VehicleError."""
+        CasADi expressions give a column. A numeric steer beyond max_steer_rad or a non-finite
+        numeric argument raises VehicleError."""
         if any(_backend.is_symbolic(v) for v in (steer_angle, longitudinal_force,
                                                  rear_steer_angle)):
             import casadi
             drive, brake = self.wheel_torques(longitudinal_force)
             return casadi.vertcat(steer_angle, rear_steer_angle, *drive, *brake)
+        check_finite("steer_angle", steer_angle, "rad")
+        check_finite("longitudinal_force", longitudinal_force, "N")
+        check_finite("rear_steer_angle", rear_steer_angle, "rad")
         steer, force, rear = np.broadcast_arrays(np.asarray(steer_angle, dtype=float),
                                                  np.asarray(longitudinal_force, dtype=float),
                                                  np.asarray(rear_steer_angle, dtype=float))
@@ -363,8 +350,8 @@ class TwoTrack(Model):
     def straight_running(self, speed_m_s):
         """(x0, u0): straight running at speed_m_s with the drive balancing the resistances and
         every wheel at its equilibrium slip: an equilibrium of every dynamic state (solved for
-        the four wheel speeds and the force command together)."""
-        speed = float(speed_m_s)
+        the four wheel speeds and the force command together). speed_m_s [m/s]: finite, > 0."""
+        speed = check_speed(speed_m_s)
         R = self.params.wheel_radius_m
         base = self.state_vector(vx_m_s=speed, **{f"wheel_speed_{c}_rad_s": speed / R
                                                   for c in CORNERS})

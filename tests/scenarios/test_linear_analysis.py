@@ -54,14 +54,51 @@ def a_cf_exceeds_b_cr(p, cf, cr):
 
 
 def test_nonlinear_models_lose_stability_near_the_linear_critical_speed(sedan):
-    # same tyres, full models (load transfer, aligning torque, drive force): the boundary moves
-    # by the effective axle stiffness, not more than 20 %; below it every model is stable
+    """Like-for-like (the linear single-track against its closed form) is asserted to 1e-9 in
+    test_critical_speed_equals_the_closed_form. The full nonlinear models differ from the linear
+    single-track in kind: the aligning torque of the tyres (pneumatic trail) is a stabilising yaw
+    moment and the longitudinal load transfer and drive force change the axle stiffnesses at the
+    operating point. So only a band is asserted here: the boundary lies above the closed form
+    (measured +11 % single-track, +14 % two-track) but within +25 %, and below it every model is
+    stable."""
     cf, cr = la.axle_cornering_stiffness(sedan, OVERSTEER)
     closed = la.closed_form_critical_speed(sedan, cf, cr)
     for model in ("single_track", "two_track"):
         v = la.critical_speed(sedan, model, OVERSTEER, points=8)
-        assert 0.8 * closed < v < 1.2 * closed, (model, v, closed)
+        assert 1.0 * closed < v < 1.25 * closed, (model, v, closed)
         assert la.largest_real_part(sedan, model, 0.5 * v, OVERSTEER) < 0
+
+
+def test_scenario_reports_the_shipped_car_and_the_variant_separately():
+    """The shipped car understeers (K > 0): no critical speed of its own; the 1987 closed form
+    of the oversteering variant is reported under the variant's name, to 1e-3 of the
+    closed form recomputed here from the axle stiffnesses (like-for-like: linear single-track)."""
+    import scenarios
+    document, result = scenarios.run("linear_analysis", scenarios.Setup(),
+                                     {"model": "single_track", "max_speed_m_s": 20.0})
+    import matplotlib.pyplot as plt
+    plt.close(result.figure)
+    metrics = document["metrics"]
+    assert metrics["critical_speed_m_s"] is None
+    assert metrics["oversteer_variant_rear_cornering_stiffness_factor"] == 0.6
+    p = scenarios.Setup().parameters()
+    cf, cr = la.axle_cornering_stiffness(p, OVERSTEER)
+    K = p.mass_kg * (p.cg_to_rear_axle_m * cr - p.cg_to_front_axle_m * cf) / (
+        p.wheelbase_m * cf * cr)
+    assert K < 0
+    closed = math.sqrt(-p.wheelbase_m / K)
+    assert metrics["oversteer_variant_critical_speed_closed_form_m_s"] == pytest.approx(
+        closed, rel=1e-3)
+    assert metrics["oversteer_variant_critical_speed_linear_single_track_m_s"] == pytest.approx(
+        closed, rel=1e-3)
+    # the CSV is long format: every row complete, each table's abscissa grid its own
+    columns = result.columns
+    assert len({len(v) for v in columns.values()}) == 1
+    assert all(str(v) != "" for v in columns["quantity"])
+    assert np.all(np.isfinite(columns["value"].astype(float)))
+    tables = set(columns["table"])
+    assert tables == {"modes_over_speed", "oversteer_variant_over_speed",
+                      "modes_over_lateral_acceleration"}
 
 
 def test_linearizer_equals_vehicle_linearize(sedan):

@@ -45,10 +45,68 @@ def test_columns_hold_the_model(figures, paper_tyre):
     _, columns, _ = figures["combined_slip"]
     kappa = columns["slip_ratio_percent"] / 100
     fx, fy, mz = paper_tyre.forces(kappa, 5 * DEG, 4000.0)
-    np.testing.assert_allclose(columns["side_force_n_alpha5deg_mf87"], fy)
+    np.testing.assert_allclose(columns["side_force_alpha_5deg_mf87_n"], fy)
     fx, fy, mz = paper_tyre.with_combination("ellipse").forces(kappa, 5 * DEG, 4000.0)
-    np.testing.assert_allclose(columns["side_force_n_alpha5deg_ellipse"], fy)
+    np.testing.assert_allclose(columns["side_force_alpha_5deg_ellipse_n"], fy)
     _, columns, _ = figures["slope_and_trail"]
     alpha = columns["slip_angle_deg"] * DEG
     np.testing.assert_allclose(columns["pneumatic_trail_m_fz6000n"],
                                paper_tyre.pneumatic_trail(alpha, 6000.0))
+
+
+class _ForcesOnly:
+    """The paper tyre seen only through the generic Tyre interface (no 1987 coefficients)."""
+
+    def __init__(self, tyre):
+        self._tyre = tyre
+        self.name = "forces only"
+
+    def fx0(self, kappa, fz):
+        return self._tyre.fx0(kappa, fz)
+
+    def fy0(self, alpha, fz, gamma=0.0):
+        return self._tyre.fy0(alpha, fz, gamma)
+
+    def mz0(self, alpha, fz, gamma=0.0):
+        return self._tyre.mz0(alpha, fz, gamma)
+
+    def forces(self, kappa, alpha, fz, gamma=0.0):
+        return self._tyre.forces(kappa, alpha, fz, gamma)
+
+    def cornering_stiffness(self, fz, gamma=0.0):
+        return self._tyre.cornering_stiffness(fz, gamma)
+
+    def longitudinal_stiffness(self, fz):
+        return self._tyre.longitudinal_stiffness(fz)
+
+
+def test_numeric_path_for_any_tyre_matches_the_1987_closed_forms(paper_tyre):
+    """The numerical typifying quantities, slope and trail (used for .tir tyres) against the
+    closed forms of tyre.derived on the same curves."""
+    generic = _ForcesOnly(paper_tyre)
+    fig, _, numeric = plots.pure_slip(generic, loads_n=(4000.0,))
+    _, _, closed = plots.pure_slip(paper_tyre, loads_n=(4000.0,))
+    for key, value in closed.items():
+        tolerance = 0.02 if "slip_" in key and "peak" in key else 1e-3
+        assert numeric[key] == pytest.approx(value, rel=tolerance, abs=1e-6), key
+    fig2, c_num, _ = plots.slope_and_trail(generic, loads_n=(4000.0,))
+    fig3, c_closed, _ = plots.slope_and_trail(paper_tyre, loads_n=(4000.0,))
+    np.testing.assert_allclose(c_num["cornering_slope_n_per_deg_fz4000n"],
+                               c_closed["cornering_slope_n_per_deg_fz4000n"], rtol=1e-5, atol=1e-3)
+    np.testing.assert_allclose(c_num["pneumatic_trail_m_fz4000n"],
+                               c_closed["pneumatic_trail_m_fz4000n"], rtol=1e-4, atol=1e-6)
+    import matplotlib.pyplot as plt
+    for f in (fig, fig2, fig3):
+        plt.close(f)
+
+
+def test_combined_slip_metric_names_have_no_spaces_and_end_in_a_unit(figures):
+    _, columns, metrics = figures["combined_slip"]
+    for key in list(metrics) + list(columns):
+        assert " " not in key and key == key.lower(), key
+        assert key.endswith(("_n", "_n_m", "_percent")), key
+
+
+def test_basic_curves_panels_have_legends(figures):
+    fig, _, _ = figures["normalized_basic_curves"]
+    assert all(ax.get_legend() is not None for ax in fig.axes)

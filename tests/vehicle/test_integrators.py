@@ -112,8 +112,6 @@ def test_failed_integration_returns_status_and_message(sedan):
     assert result.status == "failed" and "controller lost" in result.message
     nan_input = vehicle.simulate(m, x0, 1.0, lambda t, x: np.array([np.nan, 0.0]))
     assert nan_input.status == "failed" and "non-finite" in nan_input.message
-    bad = vehicle.simulate(m, x0, 1.0, u0, method="NoSuchMethod")
-    assert bad.status == "failed" and bad.message
     assert vehicle.simulate_casadi(m, x0, [0.0, 1.0], u_grid=np.array([[np.nan], [0.0]])
                                    ).status == "failed"
     batch = vehicle.simulate_batch(m, np.repeat(x0[:, None], 2, 1), 0.1, 0.01,
