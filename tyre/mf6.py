@@ -391,8 +391,8 @@ def mz0(p, alpha_w, fz, gamma_w=0.0, pressure=None, fz_mz=None, bk=None):
 
 
 @dataclass(frozen=True)
-class SteadyState:
-    """Steady-state outputs at one set of inputs (arrays broadcast), SI, the axes of the caller."""
+class FileAxesSteadyState:
+    """Steady-state outputs in the file's axes and signs (arrays broadcast), SI; MF6Tyre.steady_state turns them into the project's SteadyState."""
 
     longitudinal_force_n: object
     lateral_force_n: object
@@ -408,7 +408,7 @@ class SteadyState:
 
 
 def steady_state(p, kappa, alpha_w, fz, gamma_w=0.0, pressure=None, speed=None, ranges="clamp",
-                 bk=None, moments=True) -> SteadyState:
+                 bk=None, moments=True) -> FileAxesSteadyState:
     """Combined slip with camber (4.E50)-(4.E78), Mx, My; file axes (ISO-W), SI.
 
     ``speed`` [m/s] (forward, > 0) enters only My; it defaults to LONGVL. Inputs are prepared by
@@ -466,7 +466,7 @@ def steady_state(p, kappa, alpha_w, fz, gamma_w=0.0, pressure=None, speed=None, 
         mz = -trail * fy_prime + mzr + s * fx                                    # (4.E71)-(4.E72)
 
     if not moments:  # a flag of the call, not a value
-        return SteadyState(fx, fy, mz, None, None, Kxk, Kya, mux, muy, trail, mzr)
+        return FileAxesSteadyState(fx, fy, mz, None, None, Kxk, Kya, mux, muy, trail, mzr)
 
     # overturning moment (TNO manual form; book 4.E69)
     fn = p.FNOMIN
@@ -486,7 +486,7 @@ def steady_state(p, kappa, alpha_w, fz, gamma_w=0.0, pressure=None, speed=None, 
     else:
         my = (-R0 * fn * p.LMY * (core + (p.QSY5 + p.QSY6 * fz_my / fn) * gamma * gamma)
               * (fz_my / fn) ** p.QSY7 * (pressure / p.NOMPRES) ** p.QSY8)       # paper (A48)
-    return SteadyState(fx, fy, mz, mx, my, Kxk, Kya, mux, muy, trail, mzr)
+    return FileAxesSteadyState(fx, fy, mz, mx, my, Kxk, Kya, mux, muy, trail, mzr)
 
 
 def forces(p, kappa, alpha_w, fz, gamma_w=0.0, pressure=None, ranges="clamp", bk=None):

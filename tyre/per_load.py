@@ -12,9 +12,9 @@ braking), force N, moment N m; B per rad or per unit slip ratio, stiffness N/rad
 
 from __future__ import annotations
 
+from tyre.coefficients import _number
 from tyre.files import read_toml
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -95,12 +95,6 @@ class PerLoadFits:
             raise TyreError(f"{self.name}: unknown characteristic {characteristic!r}; expected "
                             f"one of {list(self.fits)}")
         return self.fits[characteristic]
-
-
-def _number(value, where, key):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise TyreError(f"{where}: {key} = {value!r} is not a finite number")
-    return float(value)
 
 
 def from_dict(data: dict, where: str = "<dict>") -> PerLoadFits:
