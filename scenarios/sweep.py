@@ -34,7 +34,8 @@ Parameter names: ``front.Q``, ``rear.Q`` or ``tyres.Q`` (both axles, one value) 
 typifying quantity of the tyre, a factor (1 = the tyre as loaded): those of
 ``tyre.hypothetical.variant`` (``cornering_stiffness``, ``longitudinal_stiffness``,
 ``aligning_stiffness``, ``peak``, ``side_force_peak``, ``brake_force_peak``,
-``aligning_torque_peak``) and, scaled here, ``shape`` (C of the side force) and ``curvature`` (E of
+``aligning_torque_peak``, ``load_sensitivity`` — d mu/dFz of Fy and Fx, mu kept at 5 kN) and,
+scaled here, ``shape`` (C of the side force) and ``curvature`` (E of
 the side force at every load); or a coefficient such as ``side_force.a3``
 (``side_force``/``aligning_torque``/``brake_force`` . ``C``, ``a1`` ... ``a13``; a factor on that
 coefficient). ``vehicle.FIELD`` sets a field of ``vehicle.VehicleParameters`` to the value (SI, the
@@ -911,6 +912,14 @@ def apply_factors(t, factors: dict):
     c = t.coefficients
     changes: dict[str, dict] = {}
     for quantity, factor in factors.items():
+        if quantity == "load_sensitivity":   # not a pure factor on fields: the tyre's own law
+            from tyre.hypothetical import LOAD_SENSITIVITY_REFERENCE_N, load_sensitivity_changes
+            for kind in ("side_force", "brake_force"):
+                fields = changes.setdefault(kind, {})
+                current = dataclasses.replace(getattr(c, kind), **fields)
+                fields.update(load_sensitivity_changes(current, factor,
+                                                       LOAD_SENSITIVITY_REFERENCE_N))
+            continue
         for kind, name in scaled_coefficients(c, quantity):
             current = changes.setdefault(kind, {}).get(name, getattr(getattr(c, kind), name))
             changes[kind][name] = current * factor

@@ -194,10 +194,28 @@ def typifying(c: MF87Coefficients, nominal_load_n: float) -> dict:
 
 
 VARIANT_FACTORS = ("cornering_stiffness", "longitudinal_stiffness", "aligning_stiffness", "peak",
-                   "side_force_peak", "brake_force_peak", "aligning_torque_peak")
+                   "side_force_peak", "brake_force_peak", "aligning_torque_peak",
+                   "load_sensitivity")
+
+# Load at which a load_sensitivity variant keeps the friction coefficients (the middle of the
+# paper's 2-8 kN measurements); variant(..., load_sensitivity_reference_n=...) changes it.
+LOAD_SENSITIVITY_REFERENCE_N = 5000.0
 
 
-def variant(c: MF87Coefficients, name: str | None = None, **factors) -> MF87Coefficients:
+def load_sensitivity_changes(ch: Characteristic, factor, reference_load_n):
+    """a1, a2 of a characteristic whose load sensitivity of friction is multiplied by ``factor``.
+
+    With D = a1 Fz^2 + a2 Fz (eq. 6) the friction coefficient is mu = D/Fz = a1 Fz + a2 and its
+    load sensitivity dmu/dFz = a1. Scaling a1 by the factor and moving a2 by (1 - factor) a1 Fz0
+    keeps mu (and D) at the reference load Fz0 and changes nothing else (B C D, C, E follow).
+    Works on floats, arrays and CasADi symbols alike (linear in the factor).
+    """
+    return {"a1": ch.a1 * factor, "a2": ch.a2 + (1.0 - factor) * ch.a1 * reference_load_n}
+
+
+def variant(c: MF87Coefficients, name: str | None = None,
+            load_sensitivity_reference_n: float = LOAD_SENSITIVITY_REFERENCE_N,
+            **factors) -> MF87Coefficients:
     """The set with typifying quantities multiplied by factors, at every load; nothing else changes.
 
     Factors (1 = unchanged; float or numpy array (M,) for a batch of M tyres):
@@ -206,6 +224,8 @@ def variant(c: MF87Coefficients, name: str | None = None, **factors) -> MF87Coef
       aligning_stiffness      B C D of Mz (eq. 8: a3, a4)
       peak                    D of Fy and Fx (eq. 6: a1, a2), i.e. the friction coefficients
       side_force_peak, brake_force_peak, aligning_torque_peak   D of one characteristic
+      load_sensitivity        dmu/dFz of Fy and Fx (eq. 6: a1), mu kept at
+                              load_sensitivity_reference_n (see load_sensitivity_changes)
     C, E, the shifts and the combined-slip parameters are kept; B = BCD/(C D) follows (eq. 10).
     """
     for key in factors:
@@ -227,7 +247,13 @@ def variant(c: MF87Coefficients, name: str | None = None, **factors) -> MF87Coef
             raise TyreError(f"variant: {key} = {value!r}; expected a finite factor > 0")
         f[key] = value
 
-    def scaled(ch: Characteristic, stiffness, peak):
+    if not (math.isfinite(load_sensitivity_reference_n) and load_sensitivity_reference_n > 0):
+        raise TyreError(f"variant: load_sensitivity_reference_n = "
+                        f"{load_sensitivity_reference_n!r} N; expected a load > 0 N")
+
+    def scaled(ch: Characteristic, stiffness, peak, sensitivity=1.0):
+        ch = dataclasses.replace(ch, **load_sensitivity_changes(ch, sensitivity,
+                                                                load_sensitivity_reference_n))
         changes = {"a1": ch.a1 * peak, "a2": ch.a2 * peak}
         if ch.stiffness_law == SIN_ATAN:
             changes["a3"] = ch.a3 * stiffness                               # eq. (7)
@@ -238,9 +264,10 @@ def variant(c: MF87Coefficients, name: str | None = None, **factors) -> MF87Coef
     label = ", ".join(f"{k} x{np.round(v, 4).tolist()}" for k, v in f.items()
                       if not (np.ndim(v) == 0 and v == 1.0))
     out = c.replace(
-        side_force=scaled(c.side_force, f["cornering_stiffness"], f["peak"] * f["side_force_peak"]),
+        side_force=scaled(c.side_force, f["cornering_stiffness"], f["peak"] * f["side_force_peak"],
+                          f["load_sensitivity"]),
         brake_force=scaled(c.brake_force, f["longitudinal_stiffness"],
-                           f["peak"] * f["brake_force_peak"]),
+                           f["peak"] * f["brake_force_peak"], f["load_sensitivity"]),
         aligning_torque=scaled(c.aligning_torque, f["aligning_stiffness"],
                                f["aligning_torque_peak"]),
         name=name or (f"{c.name} ({label})" if label else c.name),

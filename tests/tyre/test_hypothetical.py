@@ -204,3 +204,23 @@ def test_peak_from_a_friction_coefficient_and_its_load_sensitivity(paper_tyre):
     assert t.side_friction_coefficient(fz0) == pytest.approx(mu, rel=1e-13)
     assert t.side_friction_coefficient(fz0 + 1000.0) == pytest.approx(mu - 0.03, rel=1e-12)
     assert c.side_force.a1 == pytest.approx(-3e-5, rel=1e-12)     # eq. (6): dmu/dFz = a1
+
+
+def test_load_sensitivity_variant_changes_only_the_slope_of_friction(paper_tyre):
+    """mu(Fz) = a1 Fz + a2 (eq. 6 over Fz): the variant scales d mu/dFz, keeps mu at the reference
+    load, and leaves the stiffnesses, C and E alone."""
+    from tyre.hypothetical import LOAD_SENSITIVITY_REFERENCE_N as fz0
+    v = paper_tyre.variant(load_sensitivity=1.5)
+    for kind in ("side_force", "brake_force"):
+        old, new = getattr(paper_tyre.coefficients, kind), getattr(v.coefficients, kind)
+        mu = lambda ch, fz: ch.a1 * fz + ch.a2   # noqa: E731 - friction coefficient, eq. (6)/Fz
+        assert mu(new, fz0) == pytest.approx(mu(old, fz0), rel=1e-14)
+        slope_old = mu(old, 8000.0) - mu(old, 2000.0)
+        slope_new = mu(new, 8000.0) - mu(new, 2000.0)
+        assert slope_new == pytest.approx(1.5 * slope_old, rel=1e-12)
+        for f in ("C", "a3", "a4", "a5", "a6", "a7", "a8"):
+            assert getattr(new, f) == getattr(old, f)
+    for fz in LOADS_N:
+        assert v.cornering_stiffness(fz) == pytest.approx(paper_tyre.cornering_stiffness(fz),
+                                                          rel=1e-12)
+    assert v.coefficients.aligning_torque == paper_tyre.coefficients.aligning_torque
