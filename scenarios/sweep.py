@@ -11,7 +11,9 @@ Spec format (TOML; every key is checked, an unknown key is a one-line error nami
 
     [sweep]
     name = "cornering_stiffness_map"  # names the default output directory results/sweeps/NAME
-    scenario = "step_steer"           # step_steer | steady_state | "package.module:function"
+    scenario = "step_steer"           # step_steer | steady_state (batch) | any registered vehicle
+                                      #  scenario (braking_in_turn, ...: case by case, its own
+                                      #  --set parameters in [settings]) | "package.module:function"
     model = "two_track"               # single_track | two_track
     vehicle = "midsize_sedan"         # shipped vehicle name or a .toml path (relative to the spec)
     front_tyre = "bakker1987"         # shipped tyre name or a coefficient file path; "vehicle"
@@ -327,6 +329,14 @@ def _parse_settings(scenario: str, table, where: str) -> dict:
     if not isinstance(table, dict):
         _fail(where, "settings must be a table ([settings])")
     cls = _SETTINGS_CLASSES.get(scenario)
+    if cls is None and scenario in _registered():  # checked by the scenario's own parameters
+        from scenarios import registry
+        try:
+            registry.get(scenario).resolve({k: str(v) if not isinstance(v, str) else v
+                                             for k, v in table.items()})
+        except ScenarioError as error:
+            _fail(where, f"settings: {error}")
+        return dict(table)
     if cls is None:  # a custom scenario gets its settings as given
         return dict(table)
     fields = {f.name: f for f in dataclasses.fields(cls)}
@@ -360,9 +370,10 @@ def parse_spec(data: dict, where: str = "<dict>", base: Path | None = None) -> S
         _fail(where, "sweep must be a table ([sweep])")
     _check_keys(sweep, _SWEEP_KEYS, where, "sweep.")
     scenario = _string(sweep, "scenario", where, "sweep.")
-    if ":" not in scenario and scenario not in _EVALUATORS:
+    if ":" not in scenario and scenario not in _EVALUATORS and scenario not in _registered():
         _fail(where, f"sweep.scenario = {scenario!r} must be one of "
-                     f"{'|'.join(_EVALUATORS)} or \"package.module:function\"")
+                     f"{'|'.join(_EVALUATORS)} (batch), a registered scenario "
+                     f"({'|'.join(_registered())}) or \"package.module:function\"")
     design_name = _string(sweep, "design", where, "sweep.", "grid", DESIGNS)
     parameters_raw = data.get("parameter", [])
     if not isinstance(parameters_raw, list) or not parameters_raw:
@@ -464,7 +475,46 @@ def _custom_function(name: str) -> Callable:
 def _evaluator(spec: SweepSpec) -> Callable:
     if ":" in spec.scenario:
         return _custom_function(spec.scenario)
-    return _EVALUATORS[spec.scenario]
+    if spec.scenario in _EVALUATORS:
+        return _EVALUATORS[spec.scenario]
+    return grouped(registered_scenario_group)
+
+
+def _registered() -> tuple[str, ...]:
+    """Scenarios of the registry that a sweep can run case by case (those on a vehicle)."""
+    from scenarios import registry
+    return tuple(e.name for e in registry.scenarios() if e.uses_vehicle)
+
+
+def registered_scenario_group(p, front, rear, part, spec):
+    """Any registered vehicle scenario (e.g. braking_in_turn), one case at a time.
+
+    Slower than the batch scenarios (step_steer, steady_state): each case is one ordinary run of
+    the scenario with its hypothetical tyres, through scenarios.registry.run (no files written);
+    its numeric metrics become the columns. A case that raises is recorded with its reason.
+    """
+    from scenarios import registry
+    m = len(next(iter(part.values())))
+    settings = {k: (str(v) if not isinstance(v, str) else v) for k, v in spec.settings.items()}
+    settings.setdefault("model", spec.model)
+    columns: dict[str, np.ndarray] = {}
+    failure = np.full(m, "", dtype=object)
+    for j in range(m):
+        case_front = {q: np.asarray(v)[j].item() for q, v in front.items()}
+        case_rear = {q: np.asarray(v)[j].item() for q, v in rear.items()}
+        try:
+            setup = registry.Setup(vehicle=p, front_tyre=apply_factors(p.tyre_front, case_front),
+                                   rear_tyre=apply_factors(p.tyre_rear, case_rear))
+            document, _ = registry.run(spec.scenario, setup, settings)
+        except Exception as error:  # noqa: BLE001 - a failing case is recorded, the sweep goes on
+            failure[j] = _reason(error)
+            continue
+        for key, value in document["metrics"].items():
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                continue
+            columns.setdefault(key, np.full(m, np.nan))[j] = float(value)
+    columns["failure"] = failure.astype(str)
+    return columns
 
 
 def _reason(error: BaseException) -> str:
