@@ -7,6 +7,14 @@ configurations, all the same NLP:
   * ipopt, simple bounds          — the project default: bounds passed as variable bounds
                                     (CasADi's detect_simple_bounds), a smaller KKT system;
   * fatrop                        — the stage-wise interior-point solver (Riccati recursion).
+
+Issue 17's target is 0.1 s; each configuration prints a profile of its last solve (derivative
+evaluations against the solver's own linear algebra; FATROP's stage sizes and time per search
+direction) to show what bounds it. Measured: FATROP's stages are nx 7, nu 20 (the 18
+collocation states count as controls), ng 33; about half the time is CasADi's SX evaluation of
+the Hessian and jacobian, the other half the 51 search directions. Compiling the expanded NLP's
+derivatives is no way out: the Hessian's C is 18 MB and gcc -O1 had not finished after 10 min;
+MX with jit took 700 s to build and solved slower (3.0 s).
 """
 
 from __future__ import annotations
@@ -45,7 +53,29 @@ def _measure(label, options):
           f"|T error|/tolerance {abs(error) / TOLERANCE_T:5.2f} "
           f"({'met' if abs(error) < TOLERANCE_T else 'NOT met'}); "
           f"{result.n_variables} variables, {result.n_constraints} constraints")
+    _profile(built)
     return median, result
+
+
+def _profile(built):
+    """Where the last solve's time went (issue 17: what bounds a 0.1-s solve)."""
+    stats = built.solver.stats()
+    functions = sum(v for k, v in stats.items() if k.startswith("t_wall_nlp"))
+    total = stats.get("t_wall_total", float("nan"))
+    hessian = stats.get("t_wall_nlp_hess_l", 0.0)
+    jacobian = stats.get("t_wall_nlp_jac_g", 0.0)
+    line = (f"{'':<34} profile: derivative/function evaluations {functions:.3f} s "
+            f"(Hessian {hessian:.3f}, constraint jacobian {jacobian:.3f})")
+    inner = stats.get("fatrop")
+    if isinstance(inner, dict):
+        iterations = max(inner.get("iterations_count", 1), 1)
+        line += (f"; FATROP search directions {inner.get('compute_sd_time', 0.0):.3f} s "
+                 f"({inner.get('compute_sd_time', 0.0) / iterations * 1e3:.1f} ms per "
+                 f"iteration), stage sizes nx {stats['nx'][1]}, nu {stats['nu'][1]}, "
+                 f"ng {stats['ng'][1]} over N = {stats['N']}")
+    elif total == total:
+        line += f"; the rest in IPOPT (linear algebra, MUMPS) {total - functions:.3f} s"
+    print(line)
 
 
 def main():

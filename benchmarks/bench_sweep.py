@@ -153,6 +153,47 @@ def memory(model, cases=10_000, duration=1.0):
           f"5 s at {sweep.OUTPUT_INTERVAL_S * 1e3:g} ms: {kept / 2**20:.0f} MiB")
 
 
+def backends(model="two_track", cases=10_000):
+    """One chunk of ``cases`` two-track step steers end to end in this process (straight
+    running, steer for 4 m/s^2, the 5-s integration, the ISO metrics: sweep.evaluate_chunk), on
+    the numpy and on the compiled batch path (vehicle.compiled; every core of this process):
+    wall times, their ratio and the largest difference of the metrics (target issue 17: 10 000
+    two-track 5-s step steers in <= 10 s end to end)."""
+    from scenarios.studies import sweep
+    from scenarios.studies.sweep import cases as case_functions
+    from vehicle import compiled
+    spec = sweep.parse_spec(_spec(model, cases, 5.0, cases))
+    inputs = dict(sweep.design(spec))
+    original = case_functions.batch_backend
+    rows, columns = {}, {}
+    try:
+        for backend in ("compiled", "numpy"):
+            case_functions.batch_backend = lambda spec_, backend=backend: backend
+            if backend == "compiled":          # the one-off build (or the cache) first
+                small = {k: np.asarray(v)[:8] for k, v in inputs.items()}
+                start = time.perf_counter()
+                sweep.evaluate_chunk(spec, 0, small)
+                build = time.perf_counter() - start
+            start = time.perf_counter()
+            columns[backend] = sweep.evaluate_chunk(spec, 0, inputs)
+            rows[backend] = time.perf_counter() - start
+    finally:
+        case_functions.batch_backend = original
+    keys = [k for k in columns["numpy"] if k not in ("status", "reason")]
+    difference = max(float(np.nanmax(np.abs(columns["compiled"][k] - columns["numpy"][k])
+                                     / np.maximum(np.abs(columns["numpy"][k]), 1e-9)))
+                     for k in keys)
+    print(f"  one chunk of {cases} {model} step steers in one process "
+          f"({compiled.default_threads()} threads compiled; first 8 cases with the build or "
+          f"cache load: {build:.1f} s):")
+    for backend, wall in rows.items():
+        print(f"    {backend:9s} {wall:7.1f} s wall, {cases / wall:7.0f} cases/s"
+              + (f"   (target 10 000 in <= 10 s: {'met' if cases / wall >= 1000 else 'NOT met'})"
+                 if backend == "compiled" else ""))
+    print(f"    ratio numpy/compiled {rows['numpy'] / rows['compiled']:.1f}; metrics differ by "
+          f"{difference:.1e} rel. at most")
+
+
 def main():
     cases = int(os.environ.get("BENCH_SWEEP_CASES", "10000"))
     workers = os.cpu_count() or 1
@@ -162,6 +203,7 @@ def main():
     rates = {model: throughput(model, cases, workers) for model in ("single_track", "two_track")}
     print(f"  two-track / single-track throughput ratio: "
           f"{rates['two_track'] / rates['single_track']:.2f}")
+    backends("two_track", cases)
     print("memory:")
     memory_cases = int(os.environ.get("BENCH_SWEEP_MEMORY_CASES", "10000"))
     for model in ("single_track", "two_track"):

@@ -48,8 +48,8 @@ from scenarios.errors import ScenarioError
 
 __all__ = ["Parameter", "Scenario", "ScenarioResult", "RunDocument", "Setup", "scenario", "get",
            "names", "scenarios", "run", "write_outputs", "tidy_columns", "file_mode",
-           "MODEL", "COMBINED_SLIP", "ScenarioError", "tyre_from_spec", "vehicle_model",
-           "VEHICLE_MODELS"]
+           "MODEL", "COMBINED_SLIP", "CHASSIS", "ROLL", "ScenarioError", "tyre_from_spec",
+           "vehicle_model", "VEHICLE_MODELS"]
 
 _UNIT_SUFFIXES = ("_m_s2", "_m_s", "_rad_s", "_deg_s", "_deg", "_rad", "_hz", "_s", "_m", "_n",
                   "_kg", "_per_g", "_1_per_s")
@@ -169,6 +169,16 @@ MODEL = Parameter("model", "two_track", "-", "vehicle model", choices=VEHICLE_MO
 COMBINED_SLIP = Parameter("combined_slip", "mf87", "-",
                           "tyre combined-slip law: the paper's (mf87) or a friction ellipse on "
                           "its pure-slip curves (ellipse)", choices=("mf87", "ellipse"))
+CHASSIS_CHOICES = ("compliant", "rigid")
+CHASSIS = Parameter("chassis", "compliant", "-",
+                    "the car's chassis (kinematics, compliance, roll, steering stiffness) or a "
+                    "rigid one (vehicle.VehicleParameters.rigid(); the single track then with "
+                    "one tyre pair per axle: the models before issue 12)",
+                    choices=CHASSIS_CHOICES)
+ROLL_CHOICES = ("quasi_static", "dynamic")
+ROLL = Parameter("roll", "quasi_static", "-",
+                 "body roll: quasi-static (the exact limit in steady states) or the roll degree "
+                 "of freedom (dynamic)", choices=ROLL_CHOICES)
 
 
 @dataclass
@@ -418,12 +428,33 @@ def tyre_from_spec(value):
     return loaded.variant(name=text, **factors)
 
 
-def vehicle_model(p, kind: str = "two_track"):
-    """The vehicle model ``kind`` (single_track | two_track) on vehicle parameters p."""
+def vehicle_model(p, kind: str = "two_track", chassis: str = "compliant",
+                  roll: str = "quasi_static"):
+    """The vehicle model ``kind`` (single_track | two_track) on vehicle parameters p, with the
+    car's chassis or a rigid one (CHASSIS: ``p.rigid()``, and for the single track one tyre
+    pair per axle) and the roll model (ROLL)."""
     import vehicle
     if kind not in VEHICLE_MODELS:
         raise ScenarioError(f"model = {kind!r} is invalid; expected {'|'.join(VEHICLE_MODELS)}")
-    return getattr(vehicle, kind)(p)
+    if chassis not in CHASSIS_CHOICES:
+        raise ScenarioError(f"chassis = {chassis!r} is invalid; expected "
+                            f"{'|'.join(CHASSIS_CHOICES)}")
+    if roll not in ROLL_CHOICES:
+        raise ScenarioError(f"roll = {roll!r} is invalid; expected {'|'.join(ROLL_CHOICES)}")
+    options = {}
+    if chassis == "rigid":
+        p = p.rigid()
+        if kind == "single_track":
+            options["lateral_load_transfer"] = False
+    if roll == "dynamic":
+        if chassis == "rigid":
+            raise ScenarioError("roll = dynamic needs a body that rolls; chassis = rigid is "
+                                "rigid in roll (expected chassis=compliant)")
+        options["roll"] = "dynamic"
+    try:
+        return getattr(vehicle, kind)(p, **options)
+    except vehicle.VehicleError as error:
+        raise ScenarioError(str(error)) from None
 
 
 @dataclass
@@ -462,9 +493,11 @@ class Setup:
         self._built = p
         return p
 
-    def model(self, kind: str = "two_track", combination: str = "mf87"):
-        """The vehicle model ``kind`` (single_track | two_track) on :meth:`parameters`."""
-        return vehicle_model(self.parameters(combination), kind)
+    def model(self, kind: str = "two_track", combination: str = "mf87",
+              chassis: str = "compliant", roll: str = "quasi_static"):
+        """The vehicle model ``kind`` (single_track | two_track) on :meth:`parameters`, with
+        the chassis and roll model of :func:`vehicle_model`."""
+        return vehicle_model(self.parameters(combination), kind, chassis, roll)
 
     def tyre_object(self, which: str = "front"):
         front, rear = self.axle_tyres()

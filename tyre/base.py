@@ -258,8 +258,94 @@ class Tyre(abc.ABC):
         smallest slip giving the force on the rising branch, and a command beyond the tyre's
         peak ends at the peak's slip (bisection there: within z_max 2^-steps). A lifted wheel
         (no force at any slip) gets 0. Models with a closed form override it.
+
+        Floats and numpy arrays first take a shorter way to the same answer: the same steps
+        from the linear-stiffness start z = |fx_target - Fx(0)| / C_kappa (below the root on
+        the rising branch: the curve lies under its tangent at zero slip), stopped once every
+        entry's Newton step is below 1e-8; an entry not settled within ``steps`` (a command
+        beyond the peak, where the answer is the bisection's) is solved again the way above.
+        Then one Newton step more on the last slope. Typically 3-5 steps instead of 12 (the
+        same root to rounding: tests/tyre/test_tyre_contract.py, benchmarks/bench_tir.py).
         """
         bk = bk or self._select(fx_target, fz)
+        if bk is not _backend.CASADI:
+            return self._slip_ratio_fast(fx_target, fz, bk, steps)
+        return self._slip_ratio_newton(fx_target, fz, bk, steps)
+
+    def _slip_ratio_fast(self, fx_target, fz, bk, steps):
+        """slip_ratio_for_force on floats or arrays: the linear-stiffness start (docstring)."""
+        f = self.forces_unchecked
+        scalar = bk is _backend.MATH
+        if not scalar:
+            fx_target, fz = np.broadcast_arrays(np.asarray(fx_target, dtype=float),
+                                                np.asarray(fz, dtype=float))
+            if fx_target.ndim == 0 and not self.is_batch:
+                fx_target, fz = float(fx_target), float(fz)
+        zero = 0.0 * fx_target + 0.0 * fz
+
+        def force(kappa):
+            return f(kappa, zero, fz, zero, bk)[0]
+
+        f0 = force(zero)
+        driving = fx_target >= f0
+        s = bk.where(driving, 1.0, -1.0)
+        hi = bk.where(driving, KAPPA_SEARCH_DRIVE, KAPPA_SEARCH_BRAKE) + zero
+        stiffness = self.stiffnesses(fz, bk)[0]
+        done = 0.0 * zero
+        subsets = not scalar and not self.is_batch and np.ndim(zero) > 0
+        with np.errstate(all="ignore"):
+            z = bk.fmin(bk.fmax(bk.abs(fx_target - f0)
+                                / bk.where(stiffness > 0.0, stiffness, 1.0), 0.0), hi)
+            z = bk.where(stiffness > 0.0, z, zero)
+            lo = zero
+            h = SLIP_STEP_FOR_SLOPE
+            settled = False
+            for _ in range(steps):
+                value = s * (force(s * z) - fx_target)
+                slope = (s * (force(s * (z + h)) - fx_target) - value) / h
+                rising = slope > 0.0
+                near = bk.where(value < 0.0, bk.where(rising, 1.0, 0.0), 0.0)
+                lo = bk.where(near > 0.5, z, lo)
+                hi = bk.where(near > 0.5, hi, z)
+                mid = 0.5 * (lo + hi)
+                newton = z - value / bk.where(rising, slope, 1.0)
+                inside = bk.where(newton >= lo, bk.where(newton <= hi, 1.0, 0.0), 0.0)
+                step_ok = bk.where(rising, bk.where(inside > 0.5, 1.0, 0.0), 0.0)
+                z_next = bk.where(step_ok > 0.5, newton, mid)
+                # settled: a Newton step below 1e-8 leaves z_next within ~1e-13 of the root
+                # (quadratic convergence; the forward-difference slope adds ~1e-5 of the step)
+                done = bk.where(step_ok > 0.5, bk.where(bk.abs(z_next - z) <= 1e-8, 1.0, 0.0),
+                                0.0)
+                z = z_next
+                if scalar:
+                    if done > 0.5:
+                        settled = True
+                        break
+                    continue
+                settled_share = float(np.mean(np.asarray(done) > 0.5))
+                if settled_share == 1.0:
+                    settled = True
+                    break
+                if subsets and settled_share >= 0.9:    # the rest again from zero slip
+                    break
+            # one more Newton step on the last slope (one evaluation): from within ~1e-13 of
+            # the root to rounding, as the fixed steps end
+            value = s * (force(s * z) - fx_target)
+            z = z - bk.where(done > 0.5, bk.where(rising, value / bk.where(rising, slope, 1.0),
+                                                  0.0), 0.0)
+        if settled:
+            return s * z
+        if scalar:                                   # beyond the peak: the bisection's answer
+            return self._slip_ratio_newton(fx_target, fz, bk, steps)
+        kappa = np.asarray(s * z, dtype=float).copy()
+        redo = ~(np.asarray(done) > 0.5)
+        if kappa.ndim == 0 or self.is_batch:        # coefficients per entry: no subsets
+            return np.where(redo, self._slip_ratio_newton(fx_target, fz, bk, steps), kappa)
+        kappa[redo] = self._slip_ratio_newton(fx_target[redo], fz[redo], bk, steps)
+        return kappa
+
+    def _slip_ratio_newton(self, fx_target, fz, bk, steps):
+        """slip_ratio_for_force from zero slip, a fixed number of steps (any backend)."""
         f = self.forces_unchecked
         zero = 0.0 * fx_target + 0.0 * fz
 
@@ -367,6 +453,12 @@ class Tyre(abc.ABC):
         except TypeError:
             raise TyreError(f"{self.name}: parameter_vector() needs one tyre with numeric "
                             f"coefficients (this one holds a batch or symbols)") from None
+
+    def parameter_values(self) -> list:
+        """The coefficients named by :attr:`parameter_names` as they are held: floats, (M,)
+        arrays for a batch of tyres, or CasADi expressions (vehicle.compiled reads which of a
+        batch's coefficients differ between its cases)."""
+        return list(self._parameter_values())
 
     @abc.abstractmethod
     def _parameter_values(self) -> list:

@@ -14,7 +14,20 @@ estimate is then named in ``sources``):
   body beyond it: ``WIDTH_BEYOND_TRACK_M``);
 * ``length_m`` (overall length): the wheelbase + 1.9 m of overhangs (``OVERHANGS_M``, front
   and rear together, typical of passenger cars);
-* ``gravity_m_s2``: standard gravity :data:`vehicle.GRAVITY_M_S2`.
+* ``gravity_m_s2``: standard gravity :data:`vehicle.GRAVITY_M_S2`;
+* ``[chassis]`` (with ``[chassis.front]``, ``[chassis.rear]``: :class:`vehicle.suspension.Chassis`,
+  kinematics and compliance per axle, the roll stiffness, its split, damping and inertia): a
+  rigid chassis (no kinematics or compliance, rigid in roll) with the front share of the roll
+  stiffness 0.5, or that of a top-level ``roll_stiffness_front_fraction`` (the key of files
+  written before the chassis table; with a ``[chassis]`` table it belongs inside it);
+* ``[steering]`` (:class:`vehicle.steering.Steering`: ratio, stiffness, trail, scrub radius): a
+  rigid steering of ratio 1 (the steering-wheel angle is the road-wheel angle).
+
+``[sources]`` names a chassis or steering key by its dotted path, e.g.
+``"chassis.front.roll_steer_deg_per_deg"`` or ``"steering.ratio"``. ``p.rigid()`` is the same car
+with a rigid chassis and a rigid steering of the same ratio (the models before issue 12), and
+``p.replace(**{"chassis.front.roll_steer_deg_per_deg": 0.12})`` changes one coefficient
+(:func:`quantity_names` lists every numeric path).
 """
 
 from __future__ import annotations
@@ -28,6 +41,8 @@ from pathlib import Path
 
 import tyre
 
+from vehicle import steering as _steering
+from vehicle import suspension as _suspension
 from vehicle.constants import GRAVITY_M_S2
 from vehicle.errors import VehicleError
 
@@ -44,9 +59,9 @@ class VehicleParameters:
     Geometry and mass: ``mass_kg`` total mass; ``yaw_inertia_kg_m2`` about the vertical axis through
     the CG; ``wheelbase_m``; ``cg_to_front_axle_m`` (a; b = wheelbase - a); ``cg_height_m`` above
     the ground; ``track_front_m``, ``track_rear_m``.
-    Roll (quasi-static lateral load transfer): ``roll_centre_height_front_m`` / ``_rear_m`` above
-    the ground; ``roll_stiffness_front_fraction`` (1): the front axle's share of the total roll
-    stiffness.
+    Roll (lateral load transfer): ``roll_centre_height_front_m`` / ``_rear_m`` above the ground;
+    the roll stiffness, its front share (``roll_stiffness_front_fraction``, a read-only alias of
+    ``chassis.roll_stiffness_front_fraction``), damping and inertia are in ``chassis``.
     Wheels: ``static_camber_front_rad`` / ``_rear_rad``, SAE sign per side: negative = top of the
     wheel leaning towards the vehicle's centre line, mirrored left/right (the tyre's gamma is
     +camber on the left wheel and -camber on the right, gamma > 0 = top leaning to +y);
@@ -63,6 +78,9 @@ class VehicleParameters:
     mirrors, >= the widest track) and ``length_m`` (> wheelbase).
     ``gravity_m_s2`` (default standard gravity, :data:`vehicle.GRAVITY_M_S2`).
     ``tyre_front``, ``tyre_rear``: :class:`tyre.Tyre` objects.
+    ``chassis``: :class:`vehicle.suspension.Chassis` (kinematics and compliance per axle, roll);
+    ``steering``: :class:`vehicle.steering.Steering` (ratio and stiffness between the steering
+    wheel and the road wheels).
     """
 
     name: str
@@ -75,7 +93,6 @@ class VehicleParameters:
     track_rear_m: float
     roll_centre_height_front_m: float
     roll_centre_height_rear_m: float
-    roll_stiffness_front_fraction: float
     static_camber_front_rad: float
     static_camber_rear_rad: float
     wheel_radius_m: float
@@ -92,6 +109,8 @@ class VehicleParameters:
     length_m: float
     tyre_front: tyre.Tyre = field(compare=False)
     tyre_rear: tyre.Tyre = field(compare=False)
+    chassis: _suspension.Chassis = field(default_factory=_suspension.rigid)
+    steering: _steering.Steering = field(default_factory=_steering.rigid)
     gravity_m_s2: float = GRAVITY_M_S2
     description: str = ""
     source: str = ""
@@ -121,23 +140,57 @@ class VehicleParameters:
         """Front share of the drive force implied by ``drive_layout``."""
         return {"front": 1.0, "rear": 0.0, "all": self.drive_front_fraction}[self.drive_layout]
 
+    @property
+    def roll_stiffness_front_fraction(self) -> float:
+        """The front axle's share (1) of the roll stiffness:
+        ``chassis.roll_stiffness_front_fraction``."""
+        return self.chassis.roll_stiffness_front_fraction
+
+    @property
+    def is_rigid(self) -> bool:
+        """True when the chassis and the steering are rigid (:meth:`rigid`)."""
+        return self.chassis == self.chassis.rigid() and self.steering == self.steering.rigid()
+
     def source_of(self, key: str) -> str:
         return dict(self.sources).get(key, "")
 
     # ------------------------------------------------------------------ copies
     def replace(self, **changes) -> "VehicleParameters":
-        """A validated copy with some fields replaced (tyres may be names, paths or Tyre objects)."""
+        """A validated copy with some fields replaced (tyres may be names, paths or Tyre objects).
+
+        A chassis or steering coefficient is named by its dotted path (``**{"chassis.front.
+        roll_steer_deg_per_deg": 0.12, "steering.ratio": 16.0}``, see :func:`quantity_names`);
+        ``roll_stiffness_front_fraction`` is ``chassis.roll_stiffness_front_fraction``."""
+        changes = dict(changes)
         for key in ("tyre_front", "tyre_rear"):
             if key in changes:
                 changes[key] = _as_tyre(changes[key], "replace()", key, Path.cwd())
+        if "roll_stiffness_front_fraction" in changes:
+            changes["chassis.roll_stiffness_front_fraction"] = changes.pop(
+                "roll_stiffness_front_fraction")
+        dotted = {k: changes.pop(k) for k in list(changes) if "." in k}
         names = {f.name for f in dataclasses.fields(self)}
         for key in changes:
             if key not in names:
                 raise VehicleError(f"replace(): unknown parameter {key!r}; expected one of "
-                                   f"{sorted(names)}")
+                                   f"{sorted(names | set(quantity_names()))}")
+        for key in ("chassis", "steering"):
+            kind = _suspension.Chassis if key == "chassis" else _steering.Steering
+            if key in changes and not isinstance(changes[key], kind):
+                raise VehicleError(f"replace(): {key} = {changes[key]!r}; expected a "
+                                   f"{kind.__module__}.{kind.__name__}")
         new = dataclasses.replace(self, **changes)
+        if dotted:
+            new = dataclasses.replace(new, **_with_paths(new, dotted, "replace()"))
         validate(new, "replace()")
         return new
+
+    def rigid(self) -> "VehicleParameters":
+        """The same car with a rigid chassis (no kinematics, compliance or toe; rigid in roll,
+        same roll-stiffness split) and a rigid steering of the same ratio: the planar rigid
+        body of the models before the chassis (issue 12), for today's results and the
+        closed-form checks."""
+        return self.replace(chassis=self.chassis.rigid(), steering=self.steering.rigid())
 
     def with_tyres(self, front=None, rear=None) -> "VehicleParameters":
         """A copy with other tyres: each a shipped name, a coefficient file path or a tyre.Tyre."""
@@ -190,7 +243,6 @@ def _ranges(p: VehicleParameters) -> dict:
         "track_rear_m": (0.0, 5.0, True, False),
         "roll_centre_height_front_m": (-0.5, p.cg_height_m, False, False),
         "roll_centre_height_rear_m": (-0.5, p.cg_height_m, False, False),
-        "roll_stiffness_front_fraction": (0.0, 1.0, False, False),
         "static_camber_front_rad": (-cam_f, cam_f, False, False),
         "static_camber_rear_rad": (-cam_r, cam_r, False, False),
         "wheel_radius_m": (0.0, 2.0, True, False),
@@ -231,6 +283,12 @@ def validate(p: VehicleParameters, where: str) -> None:
                      "length_m": " (longer than the wheelbase)"}.get(key, "")
             raise VehicleError(f"{where}: {key} = {value!r} {_unit(key)} is out of range{extra}; "
                                f"expected {_range_text(low, high, low_open, high_open, _unit(key))}")
+    if not isinstance(p.chassis, _suspension.Chassis):
+        raise VehicleError(f"{where}: chassis = {p.chassis!r} is not a vehicle.suspension.Chassis")
+    if not isinstance(p.steering, _steering.Steering):
+        raise VehicleError(f"{where}: steering = {p.steering!r} is not a "
+                           f"vehicle.steering.Steering")
+    _suspension.check(p, p.chassis, f"{where}: [chassis]")
     if p.drive_layout not in DRIVE_LAYOUTS:
         raise VehicleError(f"{where}: drive_layout = {p.drive_layout!r}; expected one of "
                            f"{list(DRIVE_LAYOUTS)}")
@@ -271,7 +329,7 @@ def from_dict(data: dict, where: str = "<dict>", folder: Path | None = None) -> 
     """Build validated parameters from the parsed contents of a vehicle file."""
     folder = folder or Path.cwd()
     fields = {f.name: f for f in dataclasses.fields(VehicleParameters)}
-    allowed = (set(fields) - {"sources"}) | {"template"}
+    allowed = (set(fields) - {"sources"}) | {"template", "roll_stiffness_front_fraction"}
     for key in data:
         if key == "sources":
             continue
@@ -282,11 +340,16 @@ def from_dict(data: dict, where: str = "<dict>", folder: Path | None = None) -> 
     if template != "planar_vehicle":
         raise VehicleError(f"{where}: template = {template!r}; expected \"planar_vehicle\"")
     values = {}
+    sources = data.get("sources", {})
+    if not isinstance(sources, dict):
+        raise VehicleError(f"{where}: sources must be a table of key = \"source text\"")
+    sources = dict(sources)
     for name, f in fields.items():
         if name == "sources":
             continue
         if name not in data:
-            if f.default is not dataclasses.MISSING or name in _ESTIMATED_FIELDS:
+            if f.default is not dataclasses.MISSING or f.default_factory is not \
+                    dataclasses.MISSING or name in _ESTIMATED_FIELDS:
                 continue
             if name == "name":
                 values["name"] = Path(where).stem
@@ -300,20 +363,41 @@ def from_dict(data: dict, where: str = "<dict>", folder: Path | None = None) -> 
             if not isinstance(value, str):
                 raise VehicleError(f"{where}: {name} = {value!r}; expected a string")
             values[name] = value
+        elif name == "chassis":
+            values[name] = _suspension.Chassis.from_dict(value, where)
+        elif name == "steering":
+            values[name] = _steering.Steering.from_dict(value, where)
         else:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise VehicleError(f"{where}: {name} = {value!r}; expected a number in "
                                    f"{_unit(name)}")
             values[name] = float(value)
-    sources = data.get("sources", {})
-    if not isinstance(sources, dict):
-        raise VehicleError(f"{where}: sources must be a table of key = \"source text\"")
+    if "roll_stiffness_front_fraction" in data:       # a file from before the [chassis] table
+        if "chassis" in data:
+            raise VehicleError(f"{where}: roll_stiffness_front_fraction belongs in the "
+                               f"[chassis] table (chassis.roll_stiffness_front_fraction)")
+        fraction = data["roll_stiffness_front_fraction"]
+        if isinstance(fraction, bool) or not isinstance(fraction, (int, float)):
+            raise VehicleError(f"{where}: roll_stiffness_front_fraction = {fraction!r}; "
+                               f"expected a number (1)")
+        try:
+            values["chassis"] = _suspension.rigid(float(fraction))
+        except VehicleError as error:
+            raise VehicleError(f"{where}: {error}") from None
+        if "roll_stiffness_front_fraction" in sources:
+            sources["chassis.roll_stiffness_front_fraction"] = sources.pop(
+                "roll_stiffness_front_fraction")
+    known = set(fields) | set(quantity_names())
     for key, text in sources.items():
-        if key not in fields or key == "sources":
+        if key not in known or key in ("sources", "chassis", "steering"):
             raise VehicleError(f"{where}: [sources] names unknown key {key!r}")
         if not isinstance(text, str):
             raise VehicleError(f"{where}: [sources] {key} = {text!r}; expected a string")
-    sources = dict(sources)
+    for key, text in (("chassis", "Not in the file: a rigid chassis (no kinematics or "
+                                  "compliance, rigid in roll)"),
+                      ("steering", "Not in the file: a rigid steering of ratio 1")):
+        if key not in data:
+            sources.setdefault(key, text)
     for key, estimate, text in _estimates(values):
         if key not in values:
             values[key] = estimate
@@ -322,6 +406,44 @@ def from_dict(data: dict, where: str = "<dict>", folder: Path | None = None) -> 
     p = VehicleParameters(**values)
     validate(p, where)
     return p
+
+
+def quantity_names() -> tuple:
+    """Every numeric parameter by its path: the numeric fields (``mass_kg``, ...), then the
+    chassis's (``chassis.roll_stiffness_n_m_per_rad``, ``chassis.front.roll_steer_deg_per_deg``,
+    ...) and the steering's (``steering.ratio``, ...); each a valid key of
+    :meth:`VehicleParameters.replace` and of ``[sources]``."""
+    names = list(_NUMBER_FIELDS)
+    for f in dataclasses.fields(_suspension.Chassis):
+        if f.name in _suspension.AXLES:
+            names += [f"chassis.{f.name}.{g.name}"
+                      for g in dataclasses.fields(_suspension.AxleCompliance)]
+        else:
+            names.append(f"chassis.{f.name}")
+    names += [f"steering.{f.name}" for f in dataclasses.fields(_steering.Steering)]
+    return tuple(names)
+
+
+def _with_paths(p: VehicleParameters, dotted: dict, where: str) -> dict:
+    """{"chassis": ..., "steering": ...} with the dotted-path changes applied."""
+    known = set(quantity_names())
+    chassis, steering = p.chassis, p.steering
+    axles = {}
+    for key, value in dotted.items():
+        if key not in known or "." not in key:
+            raise VehicleError(f"{where}: unknown parameter {key!r}; expected one of "
+                               f"{sorted(known)}")
+        parts = key.split(".")
+        if parts[0] == "steering":
+            steering = dataclasses.replace(steering, **{parts[1]: value})
+        elif len(parts) == 3:
+            axles.setdefault(parts[1], {})[parts[2]] = value
+        else:
+            chassis = dataclasses.replace(chassis, **{parts[1]: value})
+    for axle, changes in axles.items():
+        chassis = dataclasses.replace(chassis, **{axle: dataclasses.replace(
+            chassis.axle(axle), **changes)})
+    return {"chassis": chassis, "steering": steering}
 
 
 _ESTIMATED_FIELDS = ("width_m", "length_m")

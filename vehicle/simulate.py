@@ -83,6 +83,12 @@ class SimulationResult:
                     columns[name] = np.asarray(values)
         return columns
 
+    def to_pandas(self):
+        """A pandas DataFrame: time_s, every state, input and output (pip install
+        'magic-formula-vd[pandas]'; vehicle.frames)."""
+        from vehicle import frames
+        return frames.to_pandas(self)
+
 
 @dataclass
 class BatchResult:
@@ -100,6 +106,9 @@ class BatchResult:
     rhs_evaluations: int = 0
     wall_time_s: float = 0.0
     _outputs: dict | None = field(default=None, repr=False)
+    backend: str = "numpy"        # which path ran: "numpy" or "compiled"
+    backend_reason: str = ""      # why: e.g. the reason the compiled path was not available
+    build_time_s: float = 0.0     # generating + compiling the compiled step in this call
 
     @property
     def model(self) -> str:
@@ -118,6 +127,12 @@ class BatchResult:
     @property
     def success(self) -> bool:
         return self.status == "success"
+
+    def to_pandas(self, cases=None):
+        """Long format: case, the cases= values (name -> (M,)), time_s, every state, input,
+        output (vehicle.frames)."""
+        from vehicle import frames
+        return frames.to_pandas(self, cases)
 
 
 class _Abort(Exception):
@@ -272,13 +287,33 @@ def simulate(model, x0, t_end, controller, method="LSODA", rtol=1e-8, atol=1e-8,
 # --------------------------------------------------------------------------- batch
 
 
+BATCH_BACKENDS = ("auto", "numpy", "compiled")
+# "auto" compiles when the batch is at least this many case-steps (below it numpy finishes
+# before a first compilation would; a library already built in this process is always used)
+AUTO_COMPILE_MIN_CASE_STEPS = 200_000
+
+
 def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1,
-                   warm_start_loads=False) -> BatchResult:
+                   warm_start_loads=False, backend="auto", input_steps=None,
+                   threads=None) -> BatchResult:
     """Advance M vehicles (x0: (n, M)) with a fixed step dt [s] to t_end [s].
 
-    controller(t, X) -> U with X (n, M) and U (m, M) or (m,), or a constant input array. One rhs
+    controller(t, X) -> U with X (n, M) and U (m, M) or (m,), or a constant input array; or
+    None with ``input_steps`` (steps, m) or (steps, m, M): the input held over each step, known
+    in advance (open loop; the compiled path then takes every step in one call). One rhs
     call per stage for all cases: "ros2" (default, 2 calls a step, see the module docstring) or
     "rk4" (4 calls). Every save_every-th step is stored (and always the last).
+
+    backend: "numpy" (the equations on arrays, here), "compiled" (the same steps generated as C
+    from the model's equations and compiled once, :mod:`vehicle.compiled`; VehicleError if that
+    cannot be had) or "auto" (default): compiled when it is available and the batch is large
+    enough to repay a first compilation (AUTO_COMPILE_MIN_CASE_STEPS, or the library is already
+    loaded), numpy otherwise; a compiled path that was wanted but is unavailable falls back to
+    numpy with a RuntimeWarning. ``result.backend`` says which ran, ``result.backend_reason``
+    why, ``result.build_time_s`` the generation and compilation time spent in this call
+    (0 when the library came from the cache). The two paths agree to rounding (1e-10 relative
+    over a 5-s manoeuvre, tests/vehicle/test_compiled.py). threads: cores for the compiled path
+    (default: all available, VEHICLE_COMPILED_THREADS).
 
     warm_start_loads (ros2, models with ``supports_warm_start``; default False): each stage's
     load-transfer loop starts from the wheel loads solved at the previous stage and takes one
@@ -297,10 +332,36 @@ def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1
         raise VehicleError(f"t_end = {t_end!r} s is not a whole number of steps dt = {dt!r} s")
     if method not in ("ros2", "rk4"):
         raise VehicleError(f"method = {method!r}; expected 'ros2' or 'rk4'")
+    if backend not in BATCH_BACKENDS:
+        raise VehicleError(f"backend = {backend!r}; expected one of {BATCH_BACKENDS}")
     save_every = max(int(save_every), 1)
-    control = _controller_function(model, controller)
     M = x.shape[1]
+    if input_steps is not None:
+        if controller is not None:
+            raise VehicleError("give either controller or input_steps, not both")
+        input_steps = np.asarray(input_steps, dtype=float)
+        if input_steps.shape[:2] != (steps, model.n_inputs) or input_steps.ndim not in (2, 3) \
+                or (input_steps.ndim == 3 and input_steps.shape[2] not in (1, M)):
+            raise VehicleError(f"input_steps has shape {input_steps.shape}; expected ({steps}, "
+                               f"{model.n_inputs}) or ({steps}, {model.n_inputs}, {M}): one "
+                               f"input per step, inputs {model.input_names}")
+        if not np.all(np.isfinite(input_steps)):
+            raise VehicleError("input_steps holds non-finite values")
+        schedule = input_steps
+
+        def control(t, x):
+            k = min(int(round(t / dt)), steps - 1)
+            return schedule[k]
+    else:
+        if controller is None:
+            raise VehicleError("controller is None; give a controller or input_steps")
+        control = _controller_function(model, controller)
     _check_controller(model, control, x, batch_size=M)
+    compiled, reason = _compiled_integrator(model, backend, method, warm_start_loads, M,
+                                            steps)
+    if compiled is not None:
+        return _simulate_compiled(compiled, model, x, steps, dt, control, input_steps,
+                                  save_every, method, start, reason, threads)
     saved_t, saved_x, saved_u = [], [], []
     evaluations = 0
 
@@ -384,7 +445,72 @@ def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1
     message = (f"{int(failed.sum())} of {M} cases became non-finite" if failed.any()
                else f"{steps} steps of {dt:g} s ({method})")
     return BatchResult(model, np.array(saved_t), states, inputs, status, message, failed, x,
-                       evaluations, time.perf_counter() - start)
+                       evaluations, time.perf_counter() - start, backend="numpy",
+                       backend_reason=reason)
+
+
+def _compiled_integrator(model, backend, method, warm, cases, steps):
+    """(compiled integrator or None, reason) for simulate_batch's backend choice."""
+    if backend == "numpy":
+        return None, "backend='numpy' asked for"
+    from vehicle import compiled
+    if backend == "auto":
+        built = compiled.is_loaded(model, method, warm, cases)
+        if not built and cases * steps < AUTO_COMPILE_MIN_CASE_STEPS:
+            return None, (f"auto: {cases * steps} case-steps, below the "
+                          f"{AUTO_COMPILE_MIN_CASE_STEPS} that repay a compilation")
+    try:
+        integrator = compiled.integrator(model, method, warm, cases=cases)
+    except compiled.CompiledUnavailable as error:
+        if backend == "compiled":
+            raise VehicleError(f"backend='compiled' is not available: {error}") from None
+        import warnings
+        warnings.warn(f"simulate_batch: the compiled path is not available ({error}); "
+                      f"running numpy", RuntimeWarning, stacklevel=3)
+        return None, f"compiled path not available: {error}"
+    return integrator, f"{backend}: compiled C, {integrator.width} lanes"
+
+
+def _simulate_compiled(integrator, model, x, steps, dt, control, input_steps, save_every,
+                       method, start, reason, threads):
+    """simulate_batch on the compiled step (same steps, saves and result as numpy)."""
+    build_time = integrator.take_build_time()
+    M = x.shape[1]
+    n, m = model.n_states, model.n_inputs
+    saved_t = [k * dt for k in range(0, steps, save_every)] + [steps * dt]
+    with np.errstate(all="ignore"):
+        if input_steps is not None:
+            X, x = integrator.run(x, input_steps, dt, save_every, threads)
+            kept = list(range(0, steps, save_every)) + [steps - 1]
+            U = input_steps[kept].reshape(len(kept), m, -1)
+            U = np.ascontiguousarray(np.broadcast_to(U, (len(kept), m, M)))
+        else:
+            step = integrator.stepper(M, dt, threads)
+            saved_x, saved_u = [], []
+            for k in range(steps):
+                u = np.asarray(control(k * dt, x), dtype=float)
+                if u.ndim == 1:
+                    u = np.repeat(u[:, None], M, axis=1)
+                if k % save_every == 0:
+                    saved_x.append(x)
+                    saved_u.append(u)
+                x = step(x, u, k == 0)
+            u = np.asarray(control(steps * dt, x), dtype=float)
+            if u.ndim == 1:
+                u = np.repeat(u[:, None], M, axis=1)
+            saved_x.append(x)
+            saved_u.append(u)
+            X, U = np.array(saved_x), np.array(saved_u)
+    failed = ~np.all(np.isfinite(x), axis=0)
+    states = {name: X[:, i, :] for i, name in enumerate(model.state_names)}
+    inputs = {name: U[:, i, :] for i, name in enumerate(model.input_names)}
+    status = "failed" if failed.any() else "success"
+    message = (f"{int(failed.sum())} of {M} cases became non-finite" if failed.any()
+               else f"{steps} steps of {dt:g} s ({method}, compiled)")
+    evaluations = steps * (2 if method == "ros2" else 4)
+    return BatchResult(model, np.array(saved_t), states, inputs, status, message, failed,
+                       np.ascontiguousarray(x), evaluations, time.perf_counter() - start,
+                       backend="compiled", backend_reason=reason, build_time_s=build_time)
 
 
 def _linear_solver(entries, h):

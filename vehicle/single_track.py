@@ -1,20 +1,37 @@
-"""The single-track (bicycle) model: vx, vy, yaw rate and the path; the tyre at each axle.
+"""The single-track (bicycle) model: vx, vy, yaw rate and the path; the tyres at each axle.
 
 States ``vx_m_s, vy_m_s, yaw_rate_rad_s, x_m, y_m, yaw_angle_rad`` (body axes ISO 8855, the path in
-the earth frame); inputs ``steer_angle_rad`` (front road-wheel steer) and ``longitudinal_force_n``
-(total longitudinal tyre force command, > 0 drive, < 0 brake), split between the axles by the
-drive layout (driving) and the brake balance (braking).
+the earth frame; with ``roll="dynamic"`` also ``roll_angle_rad, roll_rate_rad_s`` before the
+path); inputs ``steer_angle_rad`` (the steering-wheel angle on the road-wheel basis, delta_H / i:
+with a rigid steering and no compliance it is the front road-wheel angle) and
+``longitudinal_force_n`` (total longitudinal tyre force command, > 0 drive, < 0 brake), split
+between the axles by the drive layout (driving) and the brake balance (braking).
 
-Equations (planar rigid body, body axes):
+Equations (planar rigid body, body axes; the sums over each axle's tyres, delta_i the steer of
+tyre i):
 
-    m (dvx/dt - vy r) = Fxf cos(delta) - Fyf sin(delta) + Fxr + F_drag + F_roll
-    m (dvy/dt + vx r) = Fxf sin(delta) + Fyf cos(delta) + Fyr
-    Iz dr/dt          = a (Fxf sin(delta) + Fyf cos(delta)) - b Fyr + Mzf + Mzr
+    m (dvx/dt - vy r) = sum_i (Fx_i cos(delta_i) - Fy_i sin(delta_i)) + F_drag + F_roll
+    m (dvy/dt + vx r) = sum_i (Fx_i sin(delta_i) + Fy_i cos(delta_i))
+    Iz dr/dt          = a (front axle's body y force) - b (rear's) + sum_i Mz_i
 
-An axle carries two tyres at half the axle load with the static camber mirrored (+gamma left,
--gamma right; their camber forces cancel), so the axle force is the sum of the two tyres.
-Quasi-static longitudinal load transfer Fzf = m g b/L - m h a_x / L (Fzr the complement), solved
-with the accelerations as described in :mod:`vehicle.model`. No lateral load transfer (one track).
+**The tyres of an axle.** Each axle carries two tyres, both at the axle's centre (one track)
+and at the axle's kinematic slip, the static camber mirrored (+gamma left, -gamma right; their
+camber forces cancel in straight running). With ``lateral_load_transfer=True`` (the default)
+they carry Fz/2 -+ dFz(a_y), the lateral load transfer of the two-track
+(vehicle.suspension.lateral_load_transfer_coefficients_n_per_m_s2), so that the bicycle's limit
+agrees with the two-track's; False keeps one load Fz/2 for both (the single-track before issue
+12). Quasi-static longitudinal load transfer Fzf = m g b/L - m h a_x / L (Fzr the complement),
+solved with the accelerations as described in :mod:`vehicle.model`.
+
+**Chassis** (``params.chassis``, ``params.steering``: vehicle.suspension, vehicle.steering;
+:class:`vehicle.model.CornerChassis`): each tyre's camber follows the roll angle (roll camber),
+its steer the commanded steer plus static toe, roll steer, its own lateral-force and
+aligning-torque compliance steer and, at the front, the steering system's wind-up under the
+kingpin moments of both front tyres. The roll angle is quasi-static (m h' a_y / (K_phi - m g
+h'), ``roll="quasi_static"``, the default) or a degree of freedom (``roll="dynamic"``, see
+vehicle.model.roll_dynamics, the load transfer then through the roll moment). A rigid chassis
+(``params.rigid()``) without lateral load transfer is the model before issue 12, evaluated by
+the same code as then.
 
 **Longitudinal force to slip** (there are no wheel-spin states). Each tyre's slip ratio is the one
 that gives the commanded longitudinal force (half the axle's share) in *pure* slip, from the
@@ -22,19 +39,24 @@ tyre's own inverse ``t.slip_ratio_for_force`` (tyre.Tyre: a closed form where th
 one, e.g. eq. (5) for the 1987 tyre with commands beyond its peak D held at 0.999 D; a fixed
 number of safeguarded Newton steps on its pure-slip force otherwise, e.g. an MF 6.x ``.tir``
 tyre, a command beyond the peak ending at the peak's slip). The tyre's
-*combined* model (eqs. 14-30) is then evaluated at that kappa and the axle's slip angle: in
+*combined* model (eqs. 14-30) is then evaluated at that kappa and the tyre's slip angle: in
 cornering the delivered longitudinal force falls below the command and the side force is reduced,
 as the paper's combined model prescribes for a given slip ratio. Outputs report both.
 
 ``aligning_torque`` (default: True for the nonlinear model, False for the linear one) adds the
-tyres' aligning torques to the yaw moment (the linear model: Mz = C_M alpha with the tyre pair's
-aligning stiffness C_M at zero slip).
+tyres' aligning torques to the yaw moment and to the compliance steer (the linear model:
+Mz = N alpha with the tyre pair's aligning stiffness N at zero slip).
 
-``linear=True``: Fy = C_alpha alpha per axle with the cornering stiffness of the tyre pair
-(derivative at zero slip of the side force at the static axle load and static camber, central
-difference), small-angle kinematics alpha_f = delta - (vy + a r)/vx, alpha_r = -(vy - b r)/vx,
-the longitudinal command applied directly; the closed forms of the steady state hold exactly:
-r/delta = (vx/L) / (1 + K vx^2 / L), K = m/L (b/C_af - a/C_ar) (understeer gradient, rad per m/s^2).
+``linear=True``: per axle Fy = C_alpha alpha + the camber force of the roll camber + the
+first-order effect of the lateral load transfer on the mirrored static settings, Mz likewise
+(the linearisation of vehicle.understeer_budget.linear_understeer_budget, whose closed form is
+then this model's exact understeer gradient), with the cornering and aligning stiffnesses of
+the tyre pair (derivative at zero slip at the static axle load and static camber), small-angle
+kinematics alpha_f = delta + Delta_f - (vy + a r)/vx, alpha_r = Delta_r - (vy - b r)/vx, the axle's
+mean steer correction Delta (vehicle.suspension.axle_steer_correction_rad and the steering
+compliance) solved in closed form, the longitudinal command applied directly; with a rigid
+chassis the closed forms of the steady state hold exactly: r/delta = (vx/L) / (1 + K vx^2 / L),
+K = m/L (b/C_af - a/C_ar) (understeer gradient, rad per m/s^2).
 """
 
 from __future__ import annotations
@@ -44,10 +66,15 @@ from scipy import optimize
 
 from tyre import backend as _backend
 
+from vehicle import suspension as sus
 from vehicle.errors import VehicleError
-from vehicle.model import (Evaluation, Model, bounded_guess, check_finite, check_speed, cos_sin,
-                           derivative_at_zero, named_outputs, path_rates, slip_speed,
-                           solve_wheel_loads)
+from vehicle.model import (LOOP_ACCELERATION_LIMIT_M_S2, ROLL_STATES, CornerChassis, Evaluation,
+                           Model, SteerLoop, bounded_guess, check_finite, check_roll_model,
+                           check_speed, cos_sin, derivative_at_zero, is_zero, named_outputs,
+                           path_rates, roll_dynamics, slip_speed, solve_wheel_loads, warm_start,
+                           wheel_sum)
+
+CORNERS = ("fl", "fr", "rl", "rr")
 
 
 class SingleTrack(Model):
@@ -57,7 +84,12 @@ class SingleTrack(Model):
     input_names = ("steer_angle_rad", "longitudinal_force_n")
 
     def __init__(self, params, linear=False, low_speed_m_s=0.5, load_transfer=True,
-                 load_transfer_iterations=2, aligning_torque=None):
+                 load_transfer_iterations=2, aligning_torque=None, lateral_load_transfer=True,
+                 roll="quasi_static"):
+        roll = check_roll_model(roll, params)
+        if roll == "dynamic":
+            self.state_names = ("vx_m_s", "vy_m_s", "yaw_rate_rad_s", *ROLL_STATES, "x_m",
+                                "y_m", "yaw_angle_rad")
         super().__init__(params)
         self.aligning_torque = (not linear) if aligning_torque is None else bool(aligning_torque)
         if not low_speed_m_s > 0.0:
@@ -68,15 +100,42 @@ class SingleTrack(Model):
         self.linear = bool(linear)
         self.low_speed_m_s = float(low_speed_m_s)
         self.load_transfer = bool(load_transfer)
+        self.lateral_load_transfer = bool(lateral_load_transfer) and self.load_transfer
         self.load_transfer_iterations = int(load_transfer_iterations)
-        self.name = "single_track_linear" if linear else "single_track"
-        self._tyre_objects = (params.tyre_front, params.tyre_rear)
+        self.roll = roll
+        self.name = ("single_track_linear" if linear else "single_track") + (
+            "_roll" if roll == "dynamic" else "")
+        p = params
+        self._tyre_objects = (p.tyre_front, p.tyre_rear)
         self._tyre = tuple(t.forces_unchecked for t in self._tyre_objects)
-        self._camber = (params.static_camber_front_rad, params.static_camber_rear_rad)
+        self._camber = (p.static_camber_front_rad, p.static_camber_rear_rad)
         self.cornering_stiffness_front_n_per_rad, self.cornering_stiffness_rear_n_per_rad = (
             self._axle_cornering_stiffness(0), self._axle_cornering_stiffness(1))
         self.aligning_stiffness_front_n_m_per_rad, self.aligning_stiffness_rear_n_m_per_rad = (
             self._axle_cornering_stiffness(0, 2), self._axle_cornering_stiffness(1, 2))
+        sf, sr = p.static_wheel_loads_n
+        self.static_loads_n = (sf, sf, sr, sr)
+        self._wheel_tyres = (p.tyre_front,) * 2 + (p.tyre_rear,) * 2
+        self.chassis = CornerChassis(p, self._wheel_tyres, self.static_loads_n,
+                                     self.aligning_torque, roll)
+        L, h = p.wheelbase_m, p.cg_height_m
+        lon = 0.5 * p.mass_kg * h / L
+        self.transfer_x = (-lon, -lon, lon, lon)
+        if roll == "dynamic":
+            a, b = p.cg_to_front_axle_m, p.cg_to_rear_axle_m
+            lat_f = p.mass_kg * p.roll_centre_height_front_m * b / L / p.track_front_m
+            lat_r = p.mass_kg * p.roll_centre_height_rear_m * a / L / p.track_rear_m
+        else:
+            lat_f, lat_r = sus.lateral_load_transfer_coefficients_n_per_m_s2(p, p.chassis)
+        if not self.lateral_load_transfer:
+            lat_f = lat_r = 0.0
+        self.transfer_y = (-lat_f, lat_f, -lat_r, lat_r)
+        self._roll_lever_m = sus.roll_lever_arm_m(p)
+        # the model before issue 12: one tyre pair per axle, rigid chassis, no lateral transfer
+        self.tyre_pairs = (not self.lateral_load_transfer and not self.chassis.steers
+                           and not self.chassis.cambers_roll and roll == "quasi_static")
+        if self.linear:
+            self._linear = self._linear_coefficients()
 
     # ------------------------------------------------------------------ tyre pair of an axle
     def _axle_cornering_stiffness(self, axle, component=1):
@@ -104,6 +163,144 @@ class SingleTrack(Model):
         fx2, fy2, mz2 = t(kappa, alpha, fz, -gamma, bk)
         return fx1 + fx2, fy1 + fy2, mz1 + mz2
 
+    @property
+    def tyre_stiffnesses(self):
+        """(front, rear) vehicle.suspension.TyreStiffnesses of one tyre of each axle as the
+        linear model uses them (its cornering and aligning stiffnesses are half the pair's)."""
+        return self._linear_tyres
+
+    def _linear_coefficients(self):
+        """The linear model's per-axle coefficients (module docstring; the closed form of
+        vehicle.understeer_budget.linear_understeer_budget written for a time step)."""
+        import dataclasses
+        p, ch, st = self.params, self.params.chassis, self.params.steering
+        on = 1.0 if self.aligning_torque else 0.0
+        tyres = []
+        for j, t in enumerate(sus.axle_tyre_stiffnesses(p)):
+            c = (self.cornering_stiffness_front_n_per_rad,
+                 self.cornering_stiffness_rear_n_per_rad)[j]
+            n = (self.aligning_stiffness_front_n_m_per_rad,
+                 self.aligning_stiffness_rear_n_m_per_rad)[j]
+            tyres.append(dataclasses.replace(t, cornering_stiffness_n_per_rad=0.5 * c,
+                                             aligning_stiffness_n_m_per_rad=0.5 * n))
+        self._linear_tyres = tuple(tyres)
+        G = sus.roll_gradient_rad_per_m_s2(p, ch) if self.roll == "quasi_static" else 0.0
+        coefficients = []
+        for j, (name, t) in enumerate(zip(sus.AXLES, tyres)):
+            ax = ch.axle(name)
+            # the left wheel's static slip angle (toe yielded by its own compliance)
+            slope = sus.wheel_steer_correction_slope(ch, name, t.cornering_stiffness_n_per_rad,
+                                                     on * t.aligning_stiffness_n_m_per_rad)
+            static_alpha = sus.wheel_steer_correction_rad(
+                ch, name, "left", 0.0, t.camber_force_n, on * t.camber_moment_n_m) / (1.0 - slope)
+            if not self.lateral_load_transfer:
+                per_load_y = per_load_m = 0.0
+            else:   # axle force and moment per N of the right wheel's load gain
+                per_load_y = -2.0 * (static_alpha * t.cornering_stiffness_load_sensitivity_per_rad
+                                     + t.camber_force_load_sensitivity)
+                per_load_m = -2.0 * on * (
+                    static_alpha * t.aligning_stiffness_load_sensitivity_m_per_rad
+                    + t.camber_moment_load_sensitivity_m)
+            sign = sus.UNDERSTEER_STEER_SIGN[name]
+            per_force = sign * ax.lateral_force_compliance_steer_rad_per_n
+            per_moment = -0.5 * sign * ax.aligning_torque_compliance_steer_rad_per_n_m
+            if name == "front":
+                per_force = per_force - st.compliance_rad_per_n_m * st.mechanical_trail_m
+                per_moment = per_moment + st.compliance_rad_per_n_m
+            coefficients.append(dict(
+                C=2.0 * t.cornering_stiffness_n_per_rad,
+                N=2.0 * on * t.aligning_stiffness_n_m_per_rad,
+                camber_force=-2.0 * t.camber_stiffness_n_per_rad * ax.roll_camber_rad_per_rad,
+                camber_moment=-2.0 * on * t.camber_aligning_stiffness_n_m_per_rad
+                * ax.roll_camber_rad_per_rad,
+                per_load_y=per_load_y, per_load_m=per_load_m,
+                steer_per_roll=sign * ax.roll_steer_rad_per_rad,
+                per_force=per_force, per_moment=per_moment, transfer=self.transfer_y[2 * j + 1],
+                G=G, static_alpha=static_alpha, static_camber=self._camber[j],
+                roll_camber=ax.roll_camber_rad_per_rad,
+                suspension_per_force=sign * ax.lateral_force_compliance_steer_rad_per_n,
+                suspension_per_moment=(-0.5 * sign
+                                       * ax.aligning_torque_compliance_steer_rad_per_n_m),
+                wheel_slopes=(t.cornering_stiffness_n_per_rad, t.camber_stiffness_n_per_rad,
+                              -0.5 * per_load_y)))
+        return coefficients
+
+    def budget_tyre_slopes(self, values):
+        """Per corner (dF_y/dalpha, dF_y/dgamma, dF_y/dF_z) of the tyres as this model has them
+        (vehicle.understeer_budget.of_model): the linear model's own coefficients (its wheels'
+        load sensitivity the first-order effect on the mirrored static settings, + on the left
+        wheel); None for the nonlinear model (the tyres' own slopes at their operating point)."""
+        if not self.linear:
+            return None
+        out = []
+        for k in range(4):
+            c, cg, cz = self._linear[k // 2]["wheel_slopes"]
+            out.append((c, cg, cz if k % 2 == 0 else -cz))
+        return out
+
+    def _linear_corners(self, ay, roll_angle, load_offsets, alphas, forces, moments, vx):
+        """The linear model's per-corner outputs: the loads with the lateral transfer it
+        represents, each wheel's slip (the axle's plus the left wheel's static slip, mirrored),
+        camber and steer parts, half the axle's aligning torque."""
+        st = self.params.steering
+        out = {}
+        for j, (q, axle) in enumerate(zip(self._linear, ("front", "rear"))):
+            gain = q["transfer"] * ay + (0.0 if self.roll == "quasi_static" else load_offsets[j])
+            static = 0.5 * self.params.static_axle_loads_n[j]
+            for side, sigma, corner in ((0, 1.0, "fl" if j == 0 else "rl"),
+                                        (1, -1.0, "fr" if j == 0 else "rr")):
+                out[f"wheel_load_{corner}_n"] = static - sigma * gain
+                out[f"slip_angle_{corner}_rad"] = alphas[j] + sigma * q["static_alpha"]
+                out[f"camber_{corner}_rad"] = (sigma * q["static_camber"]
+                                               - q["roll_camber"] * roll_angle + 0.0 * vx)
+                out[f"aligning_torque_{corner}_n_m"] = 0.5 * moments[j]
+                out[f"roll_steer_{corner}_rad"] = q["steer_per_roll"] * roll_angle + 0.0 * vx
+                out[f"lateral_force_compliance_steer_{corner}_rad"] = (
+                    q["suspension_per_force"] * forces[j])
+                out[f"aligning_torque_compliance_steer_{corner}_rad"] = (
+                    q["suspension_per_moment"] * moments[j])
+        out["steering_compliance_steer_rad"] = st.compliance_rad_per_n_m * (
+            moments[0] - st.mechanical_trail_m * forces[0])
+        return out
+
+    def _linear_axles(self, kinematic, roll_angle, load_offsets, bk):
+        """(a_y [m/s^2], per axle (alpha, Delta, Y, M)) of the linear model: everything linear
+        in a_y, solved in closed form (module docstring). roll_angle None: quasi-static."""
+        parts = []
+        for j, q in enumerate(self._linear):
+            if roll_angle is None:     # quasi-static: phi = G a_y, load gain T a_y
+                ya = q["camber_force"] * q["G"] + q["per_load_y"] * q["transfer"]
+                ma = q["camber_moment"] * q["G"] + q["per_load_m"] * q["transfer"]
+                ra = q["steer_per_roll"] * q["G"]
+                yo = mo = ro = 0.0
+            else:                      # the roll states: phi given, the elastic load gain
+                ya, ma, ra = q["per_load_y"] * q["transfer"], q["per_load_m"] * q["transfer"], 0.0
+                yo = q["camber_force"] * roll_angle + q["per_load_y"] * load_offsets[j]
+                mo = q["camber_moment"] * roll_angle + q["per_load_m"] * load_offsets[j]
+                ro = q["steer_per_roll"] * roll_angle
+            u, w = q["per_force"], q["per_moment"]
+            d = 1.0 - u * q["C"] - w * q["N"]
+            # Delta = A a + B alpha_kinematic + E
+            A = (ra + u * ya + w * ma) / d
+            B = (u * q["C"] + w * q["N"]) / d
+            E = (ro + u * yo + w * mo) / d
+            parts.append((A, B, E, ya, ma, yo, mo))
+        total_a = 0.0
+        total_0 = 0.0
+        for j, q in enumerate(self._linear):
+            A, B, E, ya, ma, yo, mo = parts[j]
+            total_a = total_a + q["C"] * A + ya
+            total_0 = total_0 + q["C"] * ((1.0 + B) * kinematic[j] + E) + yo
+        ay = total_0 / (self.params.mass_kg - total_a)
+        axles = []
+        for j, q in enumerate(self._linear):
+            A, B, E, ya, ma, yo, mo = parts[j]
+            delta = A * ay + B * kinematic[j] + E
+            alpha = kinematic[j] + delta
+            axles.append((alpha, delta, q["C"] * alpha + ya * ay + yo,
+                          q["N"] * alpha + ma * ay + mo))
+        return ay, axles
+
     # ------------------------------------------------------------------ equations
     def evaluate(self, xs, us, bk, *, outputs=False, stiffness=False, wheel_loads=None,
                  load_iterations=None) -> Evaluation:
@@ -117,6 +314,14 @@ class SingleTrack(Model):
                          p.cg_height_m)
         v0 = self.low_speed_m_s
         static_f, static_r = p.static_axle_loads_n
+        dynamic_roll = self.roll == "dynamic"
+        roll_angle = roll_rate = None
+        offsets = (0.0, 0.0)
+        if dynamic_roll:
+            roll_angle, roll_rate = xs[s.roll_angle_rad], xs[s.roll_rate_rad_s]
+            offsets = sus.lateral_load_transfer_n(p, p.chassis, 0.0, roll_angle, roll_rate)
+            if not self.lateral_load_transfer:
+                offsets = (0.0 * roll_angle, 0.0 * roll_angle)
 
         front_share = bk.where(force > 0.0, p.drive_front_share, p.brake_front_fraction)
         command_f = front_share * force
@@ -124,35 +329,42 @@ class SingleTrack(Model):
         drag = -0.5 * p.air_density_kg_m3 * p.drag_area_m2 * vx * bk.abs(vx)
         v_den_body = slip_speed(vx, v0, bk)
         rolling = -p.rolling_resistance_coefficient * m * p.gravity_m_s2 * vx / v_den_body
+        external = drag + rolling
         cos_d, sin_d = cos_sin(steer, bk)
         vy_front = vy + a * yaw_rate
         vy_rear = vy - b * yaw_rate
+        chassis_out = None
 
         if self.linear:
-            alpha_f = steer - vy_front / vx
-            alpha_r = -vy_rear / vx
-            fy_f = self.cornering_stiffness_front_n_per_rad * alpha_f
-            fy_r = self.cornering_stiffness_rear_n_per_rad * alpha_r
+            ay_lin, axles = self._linear_axles(
+                (steer - vy_front / vx, -vy_rear / vx), roll_angle, offsets, bk)
+            (alpha_f, delta_f, fy_f, mz_f), (alpha_r, delta_r, fy_r, mz_r) = axles
             fx_f, fx_r = command_f, command_r
-            mz_f = self.aligning_stiffness_front_n_m_per_rad * alpha_f
-            mz_r = self.aligning_stiffness_rear_n_m_per_rad * alpha_r
             if not self.aligning_torque:
                 mz_f, mz_r = 0.0 * vx, 0.0 * vx
-            fx_body = force + drag + rolling
+            fx_body = force + external
             fy_body = fy_f + fy_r
             yaw_moment = a * fy_f - b * fy_r + mz_f + mz_r
             load_f, load_r = static_f + 0.0 * vx, static_r + 0.0 * vx
             kappa_f = kappa_r = 0.0 * vx
             residual = 0.0 * vx
             v_den_f = v_den_r = vx
-        else:
+            loads = [0.5 * load_f, 0.5 * load_f, 0.5 * load_r, 0.5 * load_r]
+            wheel = None
+            roll_used = (self._linear[0]["G"] * ay_lin if roll_angle is None else roll_angle)
+            chassis_out = {"road_wheel_angle_front_rad": steer + delta_f,
+                           "road_wheel_angle_rear_rad": delta_r}
+            # per corner: the wheels this linear axle stands for (the budget reads them)
+            corner_values = self._linear_corners(ay_lin, roll_used, offsets, (alpha_f, alpha_r),
+                                                 (fy_f, fy_r), (mz_f, mz_r), vx)
+            chassis_out.update(corner_values)
+        elif self.tyre_pairs:
             vx_wheel_f = vx * cos_d + vy_front * sin_d
             vy_wheel_f = -vx * sin_d + vy_front * cos_d
             v_den_f = slip_speed(vx_wheel_f, v0, bk)
             v_den_r = v_den_body
             alpha_f = bk.atan2(-vy_wheel_f, v_den_f)
             alpha_r = bk.atan2(-vy_rear, v_den_r)
-            tf, tr = self._tyre
 
             def evaluate(load_f, load_r):
                 kf = p.tyre_front.slip_ratio_for_force(0.5 * command_f, 0.5 * load_f, bk)
@@ -162,17 +374,16 @@ class SingleTrack(Model):
                 return kf, kr, ff, fr
 
             transfer = m * h / L    # N per m/s^2 of longitudinal acceleration
-            external = drag + rolling
             slips = {}
 
-            def evaluate_loads(loads):
+            def evaluate_loads(loads, ax, ay):
                 kf, kr, ff, fr = evaluate(loads[0], loads[1])
                 slips["kappa"] = (kf, kr)
                 body_x = [ff[0] * cos_d - ff[1] * sin_d, fr[0]]
                 return (ff, fr), body_x, [0.0 * vx, 0.0 * vx]
 
             if self.load_transfer:
-                loads, (ff, fr), _, _ = solve_wheel_loads(
+                axle_loads, (ff, fr), _, _ = solve_wheel_loads(
                     evaluate_loads, (static_f, static_r), (-transfer, transfer), (0.0, 0.0), m,
                     external + 0.0 * vx, 0.0, self.load_transfer_iterations
                     if load_iterations is None else load_iterations, bk,
@@ -180,9 +391,9 @@ class SingleTrack(Model):
                         (force + external) / m, bk),
                     start_loads=wheel_loads)
             else:
-                loads, ((ff, fr), _, _) = ((static_f, static_r),
-                                           evaluate_loads((static_f, static_r)))
-            load_f, load_r = loads[0] + 0.0 * vx, loads[1] + 0.0 * vx
+                axle_loads, ((ff, fr), _, _) = ((static_f, static_r),
+                                                evaluate_loads((static_f, static_r), 0.0, 0.0))
+            load_f, load_r = axle_loads[0] + 0.0 * vx, axle_loads[1] + 0.0 * vx
             kappa_f, kappa_r = slips["kappa"]
             (fx_f, fy_f, mz_f), (fx_r, fy_r, mz_r) = ff, fr
             if not self.aligning_torque:
@@ -195,21 +406,51 @@ class SingleTrack(Model):
                 residual = residual / transfer
             else:
                 residual = 0.0 * vx
+            loads = [0.5 * load_f, 0.5 * load_f, 0.5 * load_r, 0.5 * load_r]
+            wheel = None
+            roll_used = 0.0 * vx
+        else:
+            (loads, wheel, fx_body, fy_body, yaw_moment, residual, v_den_f, v_den_r,
+             roll_used) = self._four_tyres(vx, vy_front, vy_rear, steer, command_f, command_r,
+                                           external, roll_angle, offsets, wheel_loads,
+                                           load_iterations, force, yaw_rate, bk)
+            forces = wheel["forces"]
+            load_f, load_r = loads[0] + loads[1], loads[2] + loads[3]
+            fx_f, fy_f = forces[0][0] + forces[1][0], forces[0][1] + forces[1][1]
+            fx_r, fy_r = forces[2][0] + forces[3][0], forces[2][1] + forces[3][1]
+            mz_f, mz_r = forces[0][2] + forces[1][2], forces[2][2] + forces[3][2]
+            if not self.aligning_torque:
+                mz_f, mz_r = 0.0 * vx, 0.0 * vx
+            alpha_f = 0.5 * (wheel["alphas"][0] + wheel["alphas"][1])
+            alpha_r = 0.5 * (wheel["alphas"][2] + wheel["alphas"][3])
+            kappa_f = 0.5 * (wheel["kappas"][0] + wheel["kappas"][1])
+            kappa_r = 0.5 * (wheel["kappas"][2] + wheel["kappas"][3])
 
         ax_body = fx_body / m
         ay_body = fy_body / m
+        lateral = ay_body
+        roll_rates = {}
+        if dynamic_roll:
+            roll_acceleration = roll_dynamics(p, fy_body, roll_angle, roll_rate)
+            roll_rates = {"roll_angle_rad": roll_rate, "roll_rate_rad_s": roll_acceleration}
+            lateral = ay_body + self._roll_lever_m * roll_acceleration   # the roll axis's
         dx, dy, dpsi = path_rates(vx, vy, yaw_rate, yaw_angle, bk)
-        derivative = s.ordered(vx_m_s=ax_body + vy * yaw_rate, vy_m_s=ay_body - vx * yaw_rate,
+        derivative = s.ordered(vx_m_s=ax_body + vy * yaw_rate, vy_m_s=lateral - vx * yaw_rate,
                                yaw_rate_rad_s=yaw_moment / p.yaw_inertia_kg_m2, x_m=dx, y_m=dy,
-                               yaw_angle_rad=dpsi)
+                               yaw_angle_rad=dpsi, **roll_rates)
         entries = o = None
         if stiffness:
             if self.linear:
                 c_f = self.cornering_stiffness_front_n_per_rad
                 c_r = self.cornering_stiffness_rear_n_per_rad
-            else:
+            elif self.tyre_pairs:
                 c_f = 2.0 * p.tyre_front.stiffnesses(0.5 * load_f, bk)[1]
                 c_r = 2.0 * p.tyre_rear.stiffnesses(0.5 * load_r, bk)[1]
+            else:
+                c_f = (p.tyre_front.stiffnesses(loads[0], bk)[1]
+                       + p.tyre_front.stiffnesses(loads[1], bk)[1])
+                c_r = (p.tyre_rear.stiffnesses(loads[2], bk)[1]
+                       + p.tyre_rear.stiffnesses(loads[3], bk)[1])
             entries = [
                 (s.vy_m_s, s.vy_m_s, -(c_f + c_r) / (m * bk.abs(v_den_f))),
                 (s.yaw_rate_rad_s, s.yaw_rate_rad_s,
@@ -222,19 +463,156 @@ class SingleTrack(Model):
                 extra=(("longitudinal_force_command_n", force), ("slip_ratio_front", kappa_f),
                        ("slip_ratio_rear", kappa_r), ("aligning_torque_front_n_m", mz_f),
                        ("aligning_torque_rear_n_m", mz_r)))
-            for corner, axle_name in (("fl", "front"), ("fr", "front"), ("rl", "rear"),
-                                      ("rr", "rear")):
-                o[f"wheel_load_{corner}_n"] = 0.5 * o[f"axle_load_{axle_name}_n"]
-                o[f"slip_angle_{corner}_rad"] = o[f"slip_angle_{axle_name}_rad"]
-                o[f"slip_ratio_{corner}"] = o[f"slip_ratio_{axle_name}"]
-                o[f"tyre_force_x_{corner}_n"] = 0.5 * o[f"tyre_force_x_{axle_name}_n"]
-                o[f"tyre_force_y_{corner}_n"] = 0.5 * o[f"tyre_force_y_{axle_name}_n"]
-        return Evaluation(derivative, o, entries, [load_f, load_r])
+            o["steering_wheel_angle_rad"] = p.steering.ratio * steer
+            o["roll_angle_rad"] = roll_used + 0.0 * vx
+            if dynamic_roll:
+                o["roll_acceleration_rad_s2"] = roll_acceleration
+            if wheel is None:
+                for corner, axle_name in (("fl", "front"), ("fr", "front"), ("rl", "rear"),
+                                          ("rr", "rear")):
+                    o[f"wheel_load_{corner}_n"] = 0.5 * o[f"axle_load_{axle_name}_n"]
+                    o[f"slip_angle_{corner}_rad"] = o[f"slip_angle_{axle_name}_rad"]
+                    o[f"slip_ratio_{corner}"] = o[f"slip_ratio_{axle_name}"]
+                    o[f"tyre_force_x_{corner}_n"] = 0.5 * o[f"tyre_force_x_{axle_name}_n"]
+                    o[f"tyre_force_y_{corner}_n"] = 0.5 * o[f"tyre_force_y_{axle_name}_n"]
+                    o[f"aligning_torque_{corner}_n_m"] = 0.5 * o[
+                        f"aligning_torque_{axle_name}_n_m"]
+                    sign = 1.0 if corner in ("fl", "rl") else -1.0
+                    o[f"camber_{corner}_rad"] = sign * self._camber[
+                        0 if axle_name == "front" else 1] + 0.0 * vx
+                if chassis_out is None:
+                    o["road_wheel_angle_front_rad"] = steer + 0.0 * vx
+                    for corner in CORNERS:
+                        o[f"wheel_steer_angle_{corner}_rad"] = (steer if corner[0] == "f"
+                                                                else 0.0) + 0.0 * vx
+                else:
+                    o.update(chassis_out)          # the linear model's corners
+                    for corner in CORNERS:
+                        o[f"wheel_steer_angle_{corner}_rad"] = (
+                            chassis_out["road_wheel_angle_front_rad"] if corner[0] == "f"
+                            else chassis_out["road_wheel_angle_rear_rad"])
+            else:
+                angles = wheel["angles"]
+                o["road_wheel_angle_front_rad"] = 0.5 * (angles[0] + angles[1])
+                for k, corner in enumerate(CORNERS):
+                    o[f"wheel_steer_angle_{corner}_rad"] = angles[k]
+                    o[f"wheel_load_{corner}_n"] = loads[k]
+                    o[f"slip_angle_{corner}_rad"] = wheel["alphas"][k]
+                    o[f"slip_ratio_{corner}"] = wheel["kappas"][k]
+                    o[f"tyre_force_x_{corner}_n"] = wheel["forces"][k][0]
+                    o[f"tyre_force_y_{corner}_n"] = wheel["forces"][k][1]
+                    o[f"aligning_torque_{corner}_n_m"] = wheel["forces"][k][2]
+                    o[f"camber_{corner}_rad"] = wheel["cambers"][k] + 0.0 * vx
+                steers = wheel["steer"] if self.chassis.steers else [0.0 * vx] * 4
+                o.update(self.chassis.outputs(roll_used + 0.0 * vx, steers, wheel["forces"],
+                                              CORNERS, bk))
+        return Evaluation(derivative, o, entries,
+                          [load_f, load_r] if wheel is None else wheel["warm"])
+
+    def _four_tyres(self, vx, vy_front, vy_rear, steer, command_f, command_r, external,
+                    roll_angle, offsets, wheel_loads, load_iterations, force, yaw_rate, bk):
+        """Two tyres per axle, each at its own load, camber and steer (module docstring)."""
+        p = self.params
+        m, v0 = p.mass_kg, self.low_speed_m_s
+        chassis = self.chassis
+        commanded = (steer, steer, 0.0 * vx, 0.0 * vx)
+        hubs = ((vx, vy_front), (vx, vy_front), (vx, vy_rear), (vx, vy_rear))
+        commands = (0.5 * command_f, 0.5 * command_f, 0.5 * command_r, 0.5 * command_r)
+
+        front_cs = cos_sin(steer, bk)
+        commanded_cs = [front_cs, front_cs, (1.0 + 0.0 * vx, 0.0 * vx), (1.0 + 0.0 * vx, 0.0 * vx)]
+
+        def slips(cs):
+            """cos, sin and (alpha, V_den) of each tyre."""
+            out = []
+            for k in range(4):
+                c, sn = cs[k]
+                hub_x, hub_y = hubs[k]
+                v_den = slip_speed(c * hub_x + sn * hub_y, v0, bk)
+                out.append((bk.atan2(-(-sn * hub_x + c * hub_y), v_den), v_den))
+            return [c for c, _ in cs], [sn for _, sn in cs], out
+
+        if not chassis.steers:
+            fixed = slips(commanded_cs)
+        memo = {}
+        loop, wheel_loads, warm_acceleration = SteerLoop.started(chassis, commanded_cs, hubs, v0,
+                                                                 bk, wheel_loads)
+
+        def evaluate(loads, ax, ay):
+            phi = roll_angle if roll_angle is not None else chassis.roll_angle_rad(ay)
+            gammas = chassis.cambers(phi)
+            if chassis.steers:
+                cos_d, sin_d, wheel = slips(loop.frames(phi, gammas, loads))
+                angles = [commanded[k] + loop.steer[k] for k in range(4)]
+            else:
+                cos_d, sin_d, wheel = fixed
+                angles = commanded
+            alphas = [w[0] for w in wheel]
+            kappas = [self._wheel_tyres[k].slip_ratio_for_force(commands[k], loads[k], bk)
+                      for k in range(4)]
+            forces = [self._tyre[k // 2](kappas[k], alphas[k], loads[k], gammas[k], bk)
+                      for k in range(4)]
+            body_x = [f[0] * cos_d[k] - f[1] * sin_d[k] for k, f in enumerate(forces)]
+            body_y = [f[0] * sin_d[k] + f[1] * cos_d[k] for k, f in enumerate(forces)]
+            memo.update(forces=forces, alphas=alphas, kappas=kappas, cambers=gammas, roll=phi,
+                        angles=angles, v_dens=[w[1] for w in wheel], body=(body_x, body_y),
+                        accelerations=(ax, ay))
+            if chassis.steers:      # the load solve sees the forces of the next steer step
+                body_x, body_y = loop.load_solve_forces(phi, forces, alphas, gammas, body_x,
+                                                        body_y, cos_d, sin_d)
+            return forces, body_x, body_y
+
+        static = self.static_loads_n
+        if roll_angle is not None:
+            static = tuple(static[k] + (1.0 if k % 2 else -1.0) * offsets[k // 2]
+                           for k in range(4))
+        guess_y = bounded_guess(vx * yaw_rate, bk)
+        guess_x = bounded_guess((force + external) / m, bk)
+        if warm_acceleration is not None:
+            guess_x, guess_y = warm_acceleration
+        if self.load_transfer:
+            loads, _, _, _ = solve_wheel_loads(
+                evaluate, static, self.transfer_x, self.transfer_y, m, external + 0.0 * vx, 0.0,
+                self.load_transfer_iterations if load_iterations is None else load_iterations,
+                bk, guess_x=guess_x, guess_y=guess_y,
+                start_loads=wheel_loads, lateral_sensitivity=loop.lateral_sensitivity(),
+                acceleration_limit=LOOP_ACCELERATION_LIMIT_M_S2 if chassis.steers
+                or chassis.cambers_roll else None)
+        else:
+            loads = [s_ + 0.0 * vx for s_ in static]
+            evaluate(loads, 0.0 * vx, guess_y)
+        body_x, body_y = memo["body"]
+        fx_body = wheel_sum(body_x) + external
+        fy_body = wheel_sum(body_y)
+        a, b = p.cg_to_front_axle_m, p.cg_to_rear_axle_m
+        yaw_moment = a * (body_y[0] + body_y[1]) - b * (body_y[2] + body_y[3])
+        if self.aligning_torque:
+            yaw_moment = yaw_moment + wheel_sum(f[2] for f in memo["forces"])
+        if self.load_transfer:
+            lon = self.transfer_x[2]
+            ax_used = ((loads[2] - static[2]) + (loads[3] - static[3])) / (2.0 * lon)
+            error = (fx_body / m - ax_used) ** 2
+            lateral_transfer = self.transfer_y[1] + self.transfer_y[3]
+            if not is_zero(lateral_transfer):
+                ay_used = ((loads[1] - static[1]) - (loads[0] - static[0])
+                           + (loads[3] - static[3]) - (loads[2] - static[2])) / (
+                    2.0 * lateral_transfer)
+                error = error + (fy_body / m - ay_used) ** 2
+            residual = bk.sqrt(error)
+        else:
+            residual = 0.0 * vx
+        v_dens = memo["v_dens"]
+        memo["warm"] = warm_start(loads, memo["accelerations"], loop.steer, chassis)
+        memo["steer"] = loop.steer
+        return (loads, memo, fx_body, fy_body, yaw_moment, residual,
+                0.5 * (v_dens[0] + v_dens[1]), 0.5 * (v_dens[2] + v_dens[3]), memo["roll"])
 
     # ------------------------------------------------------------------ commands
     def control(self, steer_angle, longitudinal_force, rear_steer_angle=0.0):
         """Inputs (steer_angle_rad, longitudinal_force_n) from the high-level command.
 
+        steer_angle: the steering-wheel angle on the road-wheel basis delta_H / i [rad] (the
+        road-wheel angle with a rigid steering and no compliance; see control_steering_wheel).
         The single-track has no rear steer; a numeric non-zero rear_steer_angle is rejected.
         Works on floats, numpy arrays (stacked along the first axis) and CasADi expressions; a
         numeric steer beyond max_steer_rad or a non-finite numeric argument raises VehicleError.
@@ -282,7 +660,9 @@ def single_track(params, linear=False, **options) -> SingleTrack:
     """The single-track model of a vehicle (VehicleParameters or a name/path for vehicle.load).
 
     options: low_speed_m_s (the slip regularisation width, default 0.5 m/s), load_transfer
-    (default True), load_transfer_iterations (default 2), aligning_torque (default: not linear).
+    (default True), load_transfer_iterations (default 2), aligning_torque (default: not linear),
+    lateral_load_transfer (default True: two tyres per axle at Fz/2 -+ dFz(a_y)), roll
+    ("quasi_static", the default, or "dynamic": the roll degree of freedom).
     """
     from vehicle.parameters import load
     return SingleTrack(load(params), linear=linear, **options)

@@ -1,4 +1,4 @@
-"""Suspension kinematics and compliance per axle, the body's roll, and the linear understeer budget.
+"""Suspension kinematics and compliance per axle, the body's roll, the tyres linearised at a wheel.
 
     from vehicle import suspension as sus
     chassis = sus.Chassis(front=sus.AxleCompliance(roll_steer_deg_per_deg=0.10, ...), rear=...,
@@ -6,8 +6,6 @@
     phi = sus.roll_angle_rad(params, chassis, a_y)                  # quasi-static roll
     d_steer = sus.wheel_steer_correction_rad(chassis, "front", "left", phi, fy, mz)
     gamma = sus.wheel_camber_rad(params, chassis, "front", "left", phi)
-    budget = sus.linear_understeer_budget(params, chassis, steering=steering)
-    budget.understeer_gradient_deg_per_g, budget.terms()
 
 Every function is one definition for floats, numpy arrays and CasADi symbols (arithmetic only, no
 Python ``if`` on a value); a coefficient may itself be an array or a symbol (sensitivities).
@@ -70,9 +68,7 @@ ch. 8):
 (l_f = b, l_r = a; share_f the front share of the roll stiffness; the roll damping shares the
 same split).
 
-**The linear understeer budget** (Bundorf & Leffert, SAE 760713, 1976; Gillespie, Fundamentals of
-Vehicle Dynamics, 1992, ch. 6; Milliken & Milliken, Race Car Vehicle Dynamics, 1995, ch. 5 and 7):
-:func:`linear_understeer_budget`, derived in its docstring.
+The understeer budget built on these definitions is :mod:`vehicle.understeer_budget`.
 """
 
 from __future__ import annotations
@@ -96,12 +92,6 @@ UNDERSTEER_STEER_SIGN = {"front": -1.0, "rear": 1.0}  # ISO steer of understeer 
 DEG = math.pi / 180.0          # rad per degree
 PER_KN = 1e-3                  # per N, per kN
 DEG_PER_G = 180.0 / math.pi * GRAVITY_M_S2   # (rad per m/s^2) -> deg/g
-
-# the understeer budget's terms, in the order of Bundorf's table (metric keys
-# understeer_budget.<term>_deg_per_g)
-BUDGET_TERMS = ("tyre_cornering_compliance", "lateral_load_transfer", "aligning_torque",
-                "roll_steer", "roll_camber", "lateral_force_compliance_steer",
-                "aligning_torque_compliance_steer", "steering_compliance")
 
 
 def _check_number(where, key, value, unit, low, high, low_open=False, high_open=False):
@@ -537,220 +527,3 @@ def axle_tyre_stiffnesses(params):
     loads = params.static_wheel_loads_n
     return (tyre_stiffnesses(params.tyre_front, loads[0], params.static_camber_front_rad),
             tyre_stiffnesses(params.tyre_rear, loads[1], params.static_camber_rear_rad))
-
-
-# ------------------------------------------------------------------ the understeer budget
-
-@dataclass(frozen=True)
-class UndersteerBudget:
-    """The linear understeer gradient split into Bundorf's terms, each in deg/g (positive =
-    understeer); floats, numpy arrays or CasADi expressions like the inputs.
-
-    ``understeer_gradient_deg_per_g`` is their sum: K on the steering-wheel basis (the steering
-    wheel angle over the overall ratio, ISO 4138), ``road_wheel_understeer_gradient_deg_per_g``
-    the same without the steering compliance (the mean front road-wheel angle's gradient).
-    ``roll_gradient_deg_per_g`` the body's, ``wheelbase_m``, ``steering_ratio`` (1) for the
-    derived quantities.
-    """
-
-    tyre_cornering_compliance_deg_per_g: float
-    lateral_load_transfer_deg_per_g: float
-    aligning_torque_deg_per_g: float
-    roll_steer_deg_per_g: float
-    roll_camber_deg_per_g: float
-    lateral_force_compliance_steer_deg_per_g: float
-    aligning_torque_compliance_steer_deg_per_g: float
-    steering_compliance_deg_per_g: float
-    roll_gradient_deg_per_g: float
-    wheelbase_m: float
-    steering_ratio: float = 1.0
-
-    def terms(self) -> dict:
-        """term name -> value [deg/g], in the order of BUDGET_TERMS."""
-        return {term: getattr(self, f"{term}_deg_per_g") for term in BUDGET_TERMS}
-
-    @property
-    def understeer_gradient_deg_per_g(self):
-        total = 0.0
-        for value in self.terms().values():
-            total = total + value
-        return total
-
-    @property
-    def road_wheel_understeer_gradient_deg_per_g(self):
-        return self.understeer_gradient_deg_per_g - self.steering_compliance_deg_per_g
-
-    @property
-    def steering_wheel_angle_gradient_deg_per_g(self):
-        """d(steering-wheel angle)/d(a_y) at constant radius [deg/g]: ratio x K."""
-        return self.steering_ratio * self.understeer_gradient_deg_per_g
-
-    @property
-    def characteristic_speed_m_s(self):
-        """sqrt(L / K) [m/s] (K in rad per m/s^2); NaN where K <= 0 (numeric values only)."""
-        k = np.asarray(self.understeer_gradient_deg_per_g, dtype=float) / DEG_PER_G
-        with np.errstate(invalid="ignore", divide="ignore"):
-            v = np.where(k > 0.0, np.sqrt(self.wheelbase_m / np.where(k > 0.0, k, 1.0)), np.nan)
-        return float(v) if v.ndim == 0 else v
-
-    def metrics(self) -> dict:
-        """Scenario metric keys: understeer_budget.<term>_deg_per_g and the totals."""
-        out = {f"understeer_budget.{term}_deg_per_g": value
-               for term, value in self.terms().items()}
-        out["understeer_gradient_deg_per_g"] = self.understeer_gradient_deg_per_g
-        out["road_wheel_understeer_gradient_deg_per_g"] = (
-            self.road_wheel_understeer_gradient_deg_per_g)
-        out["steering_wheel_angle_gradient_deg_per_g"] = (
-            self.steering_wheel_angle_gradient_deg_per_g)
-        out["roll_gradient_deg_per_g"] = self.roll_gradient_deg_per_g
-        return out
-
-
-def linear_understeer_budget(params, chassis: Chassis, front: TyreStiffnesses | None = None,
-                             rear: TyreStiffnesses | None = None, steering=None, *,
-                             aligning_torque=True) -> UndersteerBudget:
-    """The exact understeer budget of the LINEAR single-track with this chassis (deg/g).
-
-    params: :class:`vehicle.VehicleParameters` (mass m, a, b, L, CG and roll-centre heights,
-    tracks, g); chassis: :class:`Chassis`; front, rear: :class:`TyreStiffnesses` of one tyre of
-    each axle (default: :func:`axle_tyre_stiffnesses` of params' tyres); steering:
-    :class:`vehicle.steering.Steering` (default: rigid); aligning_torque: False = tyres without
-    aligning torque (the linear model's default), so N, dM_z/dgamma and their load
-    sensitivities are 0.
-
-    **The model.** Steady cornering at speed u and lateral acceleration a_y = u r (small angles,
-    no longitudinal force). Axle j (f, r) with its two tyres; the pair's stiffnesses are twice
-    one tyre's: C_j = 2C, N_j = 2N, Cg_j = 2 dF_y/dgamma, Ng_j = 2 dM_z/dgamma. Its slip angle
-    alpha_j is the mean of the two wheels', alpha_f = delta_f - beta - a r/u and
-    alpha_r = delta_r - beta + b r/u, delta_j the mean road-wheel steer. Every quantity is
-    linear in a_y; ' below is d/d(a_y) at a_y = 0.
-
-    * Roll: phi' = G = m h' / (K_phi - m g h') (module docstring).
-    * Load transfer (right wheel +T_j a_y, left -T_j a_y). The pair's cornering stiffness
-      C(F + dF) + C(F - dF) = 2C + O(dF^2) is even in dF: **load transfer alone has no
-      first-order effect** (its loss of axle stiffness is of second order, zero in the linear
-      range). It acts at first order through the mirrored static settings: in straight running
-      the left wheel runs at the static slip angle alpha0 and camber +s, the right at -alpha0
-      and -s (toe-in tau: alpha0 = -tau for a rigid suspension). With F_y = sigma F_y0(F_z) +
-      C(F_z) alpha per wheel (sigma = +1 left, -1 right; F_y0 = F_y(0, F_z, s) the left wheel's
-      static camber force, odd in gamma; C even), the loads F -+ dF add to the axle
-          P_j = -2 T_j (alpha0_j C'_j + F'_y0,j),    Q_j = -2 T_j (alpha0_j N'_j + M'_z0,j)
-      a side force P_j a_y and a moment Q_j a_y (' = d/dF_z). The wheel's own compliance
-      yields to its static force and moment (an elastic toe): alpha0 = -tau + k (F_y0 + C alpha0) + q (M_z0 + N alpha0) with k, q its steer
-      per N and per N m (:func:`wheel_steer_correction_rad`), so
-          alpha0 = (-tau + k F_y0 + q M_z0) / (1 - k C - q N).
-    * Roll camber: each wheel's gamma changes by -kappa_j phi: axle force -Cg_j kappa_j phi,
-      moment -Ng_j kappa_j phi.
-    * Axle force and moment: Y_j = C_j alpha_j - Cg_j kappa_j phi + P_j a_y,
-      M_j = N_j alpha_j - Ng_j kappa_j phi + Q_j a_y.
-    * Equilibrium: Y_f + Y_r = m a_y, a Y_f - b Y_r + M = 0 (M = M_f + M_r), hence
-          Y_f' = (m b - M') / L,     Y_r' = (m a + M') / L,
-          alpha_j' = (Y_j' + Cg_j kappa_j G - P_j) / C_j,
-      and, putting alpha_j' into M' = sum_j (N_j alpha_j' - Ng_j kappa_j G + Q_j):
-          M' [1 + (N_f/C_f - N_r/C_r)/L] = (m/L)(b N_f/C_f + a N_r/C_r)
-              + sum_j [N_j (Cg_j kappa_j G - P_j)/C_j - Ng_j kappa_j G + Q_j].
-    * Steer. The steering-wheel angle on the road-wheel basis delta_H/i (i the overall ratio)
-      becomes the mean front road-wheel angle through the steering compliance 1/k_s under the
-      kingpin moment M_f - t_m Y_f (aligning torques and the lateral force on the mechanical
-      trail t_m; :mod:`vehicle.steering`), and the suspension adds (ISO steer, understeer-signed
-      coefficients eps roll steer, c lateral-force compliance per N of axle force, e
-      aligning-torque compliance per N m of one wheel's torque):
-          delta_f = delta_H/i + (M_f - t_m Y_f)/k_s - eps_f phi - c_f Y_f + e_f M_f/2
-          delta_r =                                 + eps_r phi + c_r Y_r - e_r M_r/2
-    * Kinematics: delta_f - delta_r = L r/u + alpha_f - alpha_r, so with L r/u = L a_y/u^2,
-          K = d(delta_H/i)/d(a_y) - L/u^2 = alpha_f' - alpha_r' - (delta_f - delta_H/i)' + delta_r'.
-
-    **The terms** (rad per m/s^2; x 180/pi x g for deg/g), whose sum is K exactly:
-
-    * tyre cornering compliance   m (b/C_f - a/C_r) / L           (the rigid car's K)
-    * lateral load transfer       -P_f/C_f + P_r/C_r
-    * aligning torque             -M' (1/C_f + 1/C_r) / L          (the torques' share of the yaw
-                                  balance: M' < 0 loads the front and unloads the rear)
-    * roll camber                 G (kappa_f Cg_f/C_f - kappa_r Cg_r/C_r)
-    * roll steer                  G (eps_f + eps_r)
-    * lateral-force compliance    c_f Y_f' + c_r Y_r'  (= c_j m l_j/L per axle without aligning
-                                  torque: c_f m b/L + c_r m a/L)
-    * aligning-torque compliance  -(e_f M_f' + e_r M_r') / 2
-                                  (M_j' = N_j alpha_j' - Ng_j kappa_j G + Q_j)
-    * steering compliance         (t_m Y_f' - M_f') / k_s
-
-    Y_j', M_j' are the exact gradients of the full model, so the coupling of the terms (e.g. the
-    roll camber's aligning torque) lands in the term that acts on the steer it causes, never
-    twice. The steer terms do not change the forces: removing the roll steer or the steering
-    compliance changes K by exactly its term; removing a per-wheel compliance also changes the
-    static slip angle alpha0 it yields to, hence the lateral-load-transfer term (exactly so
-    when there is no static toe or camber force).
-
-    The closed form is exact for that model: tests/vehicle/test_suspension.py solves it wheel by
-    wheel (four tyres, each compliance on its own wheel's force, the rack coupling the fronts)
-    and differences the steady states. Not in it: the two-track's static toe and camber forces
-    turned by the steer at the track offsets (a yaw moment sum_j t_j F_pre,j delta_j, F_pre the
-    left wheel's static force F_y0 + C alpha0; speed dependent through delta_f = L a_y / u^2 +
-    ...), the drive force's share F_x delta of the front side force, and the second-order loss
-    of axle stiffness with load transfer.
-    """
-    from vehicle import steering as _steering
-
-    p = params
-    if front is None or rear is None:
-        default_front, default_rear = axle_tyre_stiffnesses(p)
-        front = default_front if front is None else front
-        rear = default_rear if rear is None else rear
-    steering = _steering.rigid() if steering is None else steering
-    m, a, b, L = p.mass_kg, p.cg_to_front_axle_m, p.cg_to_rear_axle_m, p.wheelbase_m
-    on = 1.0 if aligning_torque else 0.0
-    G = roll_gradient_rad_per_m_s2(p, chassis)
-    T = lateral_load_transfer_coefficients_n_per_m_s2(p, chassis)
-
-    axles = {}
-    for j, (name, t) in enumerate((("front", front), ("rear", rear))):
-        ax = chassis.axle(name)
-        # the left wheel's static slip angle: toe-in, yielded by its own compliance under the
-        # static camber force and moment and the toe's own force (alpha0 = -toe when rigid)
-        slope = wheel_steer_correction_slope(chassis, name, t.cornering_stiffness_n_per_rad,
-                                             on * t.aligning_stiffness_n_m_per_rad)
-        static_alpha = wheel_steer_correction_rad(
-            chassis, name, "left", 0.0, t.camber_force_n, on * t.camber_moment_n_m) / (
-            1.0 - slope)
-        axles[name] = dict(
-            C=2.0 * t.cornering_stiffness_n_per_rad,
-            N=2.0 * on * t.aligning_stiffness_n_m_per_rad,
-            Cg=2.0 * t.camber_stiffness_n_per_rad,
-            Ng=2.0 * on * t.camber_aligning_stiffness_n_m_per_rad,
-            P=-2.0 * T[j] * (static_alpha * t.cornering_stiffness_load_sensitivity_per_rad
-                             + t.camber_force_load_sensitivity),
-            Q=-2.0 * on * T[j] * (static_alpha * t.aligning_stiffness_load_sensitivity_m_per_rad
-                                  + t.camber_moment_load_sensitivity_m),
-            kappa=ax.roll_camber_rad_per_rad, eps=ax.roll_steer_rad_per_rad,
-            c=ax.lateral_force_compliance_steer_rad_per_n,
-            e=ax.aligning_torque_compliance_steer_rad_per_n_m)
-    f, r = axles["front"], axles["rear"]
-
-    # the aligning torques' gradient M' (the one coupled unknown)
-    forced = 0.0
-    for q in (f, r):
-        forced = forced + q["N"] * (q["Cg"] * q["kappa"] * G - q["P"]) / q["C"] \
-            - q["Ng"] * q["kappa"] * G + q["Q"]
-    moment = ((m / L) * (b * f["N"] / f["C"] + a * r["N"] / r["C"]) + forced) / (
-        1.0 + (f["N"] / f["C"] - r["N"] / r["C"]) / L)
-    y_f = (m * b - moment) / L
-    y_r = (m * a + moment) / L
-    for q, y in ((f, y_f), (r, y_r)):
-        q["Y"] = y
-        q["alpha"] = (y + q["Cg"] * q["kappa"] * G - q["P"]) / q["C"]
-        q["M"] = q["N"] * q["alpha"] - q["Ng"] * q["kappa"] * G + q["Q"]
-
-    terms = dict(
-        tyre_cornering_compliance=m * (b / f["C"] - a / r["C"]) / L,
-        lateral_load_transfer=-f["P"] / f["C"] + r["P"] / r["C"],
-        aligning_torque=-moment * (1.0 / f["C"] + 1.0 / r["C"]) / L,
-        roll_steer=G * (f["eps"] + r["eps"]),
-        roll_camber=G * (f["kappa"] * f["Cg"] / f["C"] - r["kappa"] * r["Cg"] / r["C"]),
-        lateral_force_compliance_steer=f["c"] * f["Y"] + r["c"] * r["Y"],
-        aligning_torque_compliance_steer=-0.5 * (f["e"] * f["M"] + r["e"] * r["M"]),
-        steering_compliance=steering.compliance_rad_per_n_m * (
-            steering.mechanical_trail_m * f["Y"] - f["M"]),
-    )
-    return UndersteerBudget(**{f"{k}_deg_per_g": v * DEG_PER_G for k, v in terms.items()},
-                            roll_gradient_deg_per_g=G * DEG_PER_G, wheelbase_m=L,
-                            steering_ratio=steering.ratio)

@@ -1,8 +1,11 @@
 """The two-track (four-wheel planar) model with the tyre at every corner.
 
 States ``vx_m_s, vy_m_s, yaw_rate_rad_s, wheel_speed_{fl,fr,rl,rr}_rad_s, x_m, y_m,
-yaw_angle_rad``. Inputs ``steer_angle_rad`` (front road-wheel steer of the equivalent single
-track; the left and right angles follow from the Ackermann factor), ``rear_steer_angle_rad``
+yaw_angle_rad`` (with ``roll="dynamic"`` also ``roll_angle_rad, roll_rate_rad_s`` before the
+path). Inputs ``steer_angle_rad`` (the steering-wheel angle over the overall ratio: the front
+road-wheel steer of the equivalent single track before compliance; the left and right angles
+follow from the Ackermann factor, then each wheel's compliance steer is added),
+``rear_steer_angle_rad``
 (both rear wheels, parallel), ``drive_torque_{fl,fr,rl,rr}_n_m`` (signed) and
 ``brake_torque_{fl,fr,rl,rr}_n_m`` (magnitude >= 0 of a friction torque).
 
@@ -15,7 +18,11 @@ Corners: i = fl (a, +t_f/2), fr (a, -t_f/2), rl (-b, +t_r/2), rr (-b, -t_r/2) in
   (eqs. 16-17, kappa = (omega R - V_x)/|V_x|, tan alpha = -V_y/|V_x|) with the low-speed
   treatment of :mod:`vehicle.model` (width ``low_speed_m_s``).
 * **Camber**: the tyre's gamma is +static camber on the left wheels and -static camber on the
-  right (mirrored), so a symmetric static camber gives no net side force or yaw moment.
+  right (mirrored), so a symmetric static camber gives no net side force or yaw moment; plus
+  the roll camber of the body's roll angle (vehicle.suspension, ``params.chassis``).
+* **Steer** of each wheel: the Ackermann angle of the command plus static toe, roll steer, its
+  own lateral-force and aligning-torque compliance steer and at the front the steering
+  system's compliance (vehicle.model.CornerChassis; ``params.rigid()``: none).
 * **Wheel spin**: I_w d(omega)/dt = T_drive - T_brake s(omega) - R Fx, with the brake a friction
   torque regularised as s(omega) = omega / sqrt(omega^2 + omega_b^2), omega_b =
   ``brake_hold_speed_rad_s`` (default 0.05 rad/s): a held brake stops the wheel and holds it
@@ -26,11 +33,15 @@ Corners: i = fl (a, +t_f/2), fr (a, -t_f/2), rl (-b, +t_r/2), rr (-b, -t_r/2) in
   Drag F_drag = -rho c_dA vx |vx| / 2 on the body x axis, rolling resistance
   F_roll = -c_rr m g vx/V_den (the low-speed divisor makes it vanish smoothly at rest).
 * **Load transfer**: longitudinal m h a_x / L (half per wheel) and lateral per axle
-  dFz_j = m a_y (h_j l_j / L + phi_j (h - h_axis)) / t_j, with h_j the roll-centre height, l_j the
-  distance of the other axle to the CG, phi_j the roll-stiffness share and h_axis the roll axis
-  height under the CG (Milliken & Milliken, Race Car Vehicle Dynamics, 1995, ch. 18; Gillespie,
-  Fundamentals of Vehicle Dynamics, 1992, ch. 8); solved with the accelerations as in
-  :mod:`vehicle.model`. Loads may go negative in a wheel lift; the tyre then gives no force.
+  dFz_j = m a_y (h_j l_j / L + phi_j h' K_phi / (K_phi - m g h')) / t_j, with h_j the roll-centre
+  height, l_j the distance of the other axle to the CG, phi_j the roll-stiffness share, h' the
+  CG's height above the roll axis and K_phi the roll stiffness (its weight's moment of the rolled
+  body included; a body rigid in roll: h'; Milliken & Milliken, Race Car Vehicle Dynamics, 1995,
+  ch. 18; Gillespie, Fundamentals of Vehicle Dynamics, 1992, ch. 8;
+  vehicle.suspension.lateral_load_transfer_coefficients_n_per_m_s2); with the roll degree of
+  freedom the elastic part is phi_j (K_phi phi + c_phi phi') / t_j from the roll states. Solved
+  with the accelerations as in :mod:`vehicle.model`. Loads may go negative in a wheel lift;
+  the tyre then gives no force.
 """
 
 from __future__ import annotations
@@ -40,11 +51,14 @@ from scipy import optimize
 
 from tyre import backend as _backend
 
+from vehicle import suspension as sus
 from vehicle.errors import VehicleError
 from vehicle.layout import Layout
-from vehicle.model import (Evaluation, Model, bounded_guess, check_finite, check_speed, cos_sin,
-                           named_outputs, path_rates, slip_speed, solve_wheel_loads,
-                           wheel_slips)
+from vehicle.model import (LOOP_ACCELERATION_LIMIT_M_S2, ROLL_STATES, CornerChassis, Evaluation,
+                           Model, SteerLoop, bounded_guess, check_finite, check_roll_model,
+                           check_speed, cos_sin, is_zero, named_outputs, path_rates,
+                           roll_dynamics, slip_speed, solve_wheel_loads, warm_start, wheel_slips,
+                           wheel_sum)
 
 CORNERS = ("fl", "fr", "rl", "rr")
 WHEEL_SPEED_STATES = tuple(f"wheel_speed_{c}_rad_s" for c in CORNERS)
@@ -65,7 +79,12 @@ class TwoTrack(Model):
     group_tyre_calls = False
 
     def __init__(self, params, low_speed_m_s=0.5, brake_hold_speed_rad_s=0.05,
-                 load_transfer=True, load_transfer_iterations=2, aligning_torque=True):
+                 load_transfer=True, load_transfer_iterations=2, aligning_torque=True,
+                 roll="quasi_static"):
+        roll = check_roll_model(roll, params)
+        if roll == "dynamic":       # the roll degree of freedom: two more dynamic states
+            self.state_names = ("vx_m_s", "vy_m_s", "yaw_rate_rad_s", *WHEEL_SPEED_STATES,
+                                *ROLL_STATES, "x_m", "y_m", "yaw_angle_rad")
         super().__init__(params)
         self.aligning_torque = bool(aligning_torque)
         if not low_speed_m_s > 0.0:
@@ -76,7 +95,8 @@ class TwoTrack(Model):
         if int(load_transfer_iterations) < 1:
             raise VehicleError(f"load_transfer_iterations = {load_transfer_iterations!r}; "
                                f"expected an integer >= 1")
-        self.name = "two_track"
+        self.name = "two_track" if roll == "quasi_static" else "two_track_roll"
+        self.roll = roll
         self.low_speed_m_s = float(low_speed_m_s)
         self.brake_hold_speed_rad_s = float(brake_hold_speed_rad_s)
         self.load_transfer = bool(load_transfer)
@@ -86,12 +106,14 @@ class TwoTrack(Model):
         self.corner_x_m = (a, a, -b, -b)
         self.corner_y_m = (0.5 * p.track_front_m, -0.5 * p.track_front_m,
                            0.5 * p.track_rear_m, -0.5 * p.track_rear_m)
-        self.camber_rad = (p.static_camber_front_rad, -p.static_camber_front_rad,
-                           p.static_camber_rear_rad, -p.static_camber_rear_rad)
         self._tyre_objects = (p.tyre_front,) * 2 + (p.tyre_rear,) * 2
         self._tyres = tuple(t.forces_unchecked for t in self._tyre_objects)
         sf, sr = p.static_wheel_loads_n
         self.static_loads_n = (sf, sf, sr, sr)
+        self.chassis = CornerChassis(p, self._tyre_objects, self.static_loads_n,
+                                     self.aligning_torque, roll)
+        # the static cambers (mirrored): the tyre's gamma is + on the left wheels
+        self.camber_rad = self.chassis.static_camber
         # the tyres' (C_kappa, C_alpha) per unit load at the static loads: the batch
         # integrator's jacobian estimate scales them with the load (no per-step load laws)
         estimate_backend = self._coefficient_backend
@@ -101,15 +123,17 @@ class TwoTrack(Model):
             self._stiffness_per_load.append((c_kappa / load, c_alpha / load))
         m, h = p.mass_kg, p.cg_height_m
         lon = 0.5 * m * h / L
-        h_axis = p.roll_centre_height_front_m + (p.roll_centre_height_rear_m
-                                                 - p.roll_centre_height_front_m) * a / L
-        lat_f = m * (p.roll_centre_height_front_m * b / L
-                     + p.roll_stiffness_front_fraction * (h - h_axis)) / p.track_front_m
-        lat_r = m * (p.roll_centre_height_rear_m * a / L
-                     + (1.0 - p.roll_stiffness_front_fraction) * (h - h_axis)) / p.track_rear_m
+        if roll == "dynamic":
+            # the roll-centre part follows a_y; the elastic part, share_j (K phi + c phi')/t_j,
+            # follows the roll states (vehicle.suspension.lateral_load_transfer_n)
+            lat_f, lat_r = (m * p.roll_centre_height_front_m * b / L / p.track_front_m,
+                            m * p.roll_centre_height_rear_m * a / L / p.track_rear_m)
+        else:
+            lat_f, lat_r = sus.lateral_load_transfer_coefficients_n_per_m_s2(p, p.chassis)
         # dFz_i = A_xi a_x + A_yi a_y  [N per m/s^2]; a_y > 0 (left turn) loads the right wheels
         self.transfer_x = (-lon, -lon, lon, lon)
         self.transfer_y = (-lat_f, lat_f, -lat_r, lat_r)
+        self._roll_lever_m = sus.roll_lever_arm_m(p)
 
     # ------------------------------------------------------------------ geometry
     def wheel_steer_angles(self, steer, rear_steer, bk):
@@ -123,7 +147,7 @@ class TwoTrack(Model):
         return bk.atan2(s, c - ks), bk.atan2(s, c + ks), rear_steer, rear_steer
 
     # ------------------------------------------------------------------ equations
-    def _grouped_forces(self, kappas, alphas, loads):
+    def _grouped_forces(self, kappas, alphas, loads, cambers):
         """The four wheels' tyre forces with numpy arrays, the wheels that share a tyre stacked
         into one call (fewer, larger array operations; the same equations element-wise)."""
         p = self.params
@@ -131,12 +155,12 @@ class TwoTrack(Model):
         forces = [None] * 4
         for group in groups:
             arrays = np.broadcast_arrays(*[np.asarray(v, dtype=float) for i in group
-                                           for v in (kappas[i], alphas[i], loads[i])])
-            k = np.stack(arrays[0::3])
-            a = np.stack(arrays[1::3])
-            f = np.stack(arrays[2::3])
-            gamma = np.array([self.camber_rad[i] for i in group]).reshape(
-                (len(group),) + (1,) * (k.ndim - 1))
+                                           for v in (kappas[i], alphas[i], loads[i],
+                                                     cambers[i])])
+            k = np.stack(arrays[0::4])
+            a = np.stack(arrays[1::4])
+            f = np.stack(arrays[2::4])
+            gamma = np.stack(arrays[3::4])
             fx, fy, mz = self._tyres[group[0]](k, a, f, gamma, _backend.NUMPY)
             for j, i in enumerate(group):
                 forces[i] = (fx[j], fy[j], mz[j])
@@ -156,60 +180,108 @@ class TwoTrack(Model):
         drive = i_.select(us, *DRIVE_TORQUE_INPUTS)
         brake = i_.select(us, *BRAKE_TORQUE_INPUTS)
         m, R, v0 = p.mass_kg, p.wheel_radius_m, self.low_speed_m_s
+        chassis = self.chassis
+        dynamic_roll = self.roll == "dynamic"
+        if dynamic_roll:
+            roll_angle, roll_rate = xs[s.roll_angle_rad], xs[s.roll_rate_rad_s]
 
-        deltas = self.wheel_steer_angles(steer, rear_steer, bk)
-        cos_sin_d = [cos_sin(d, bk) for d in deltas[:3]]   # both rear wheels: the rear steer
-        cos_d = [cs[0] for cs in cos_sin_d] + [cos_sin_d[2][0]]
-        sin_d = [cs[1] for cs in cos_sin_d] + [cos_sin_d[2][1]]
-        kappas, alphas, v_dens = [], [], []
-        for i in range(4):
-            hub_x = vx - yaw_rate * self.corner_y_m[i]
-            hub_y = vy + yaw_rate * self.corner_x_m[i]
-            wheel_x = cos_d[i] * hub_x + sin_d[i] * hub_y
-            wheel_y = -sin_d[i] * hub_x + cos_d[i] * hub_y
-            kappa, alpha, v_den = wheel_slips(wheel_x, wheel_y, omegas[i] * R, v0, bk)
-            kappas.append(kappa)
-            alphas.append(alpha)
-            v_dens.append(v_den)
+        commanded = self.wheel_steer_angles(steer, rear_steer, bk)
+        hubs = [(vx - yaw_rate * self.corner_y_m[i], vy + yaw_rate * self.corner_x_m[i])
+                for i in range(4)]
 
+        commanded_cs = [cos_sin(d, bk) for d in commanded[:3]]   # both rear wheels alike
+        commanded_cs.append(commanded_cs[2])
+
+        def slips(cs):
+            """cos, sin of each wheel's steer and its (kappa, alpha, V_den)."""
+            out = []
+            for i in range(4):
+                c, sn = cs[i]
+                hub_x, hub_y = hubs[i]
+                out.append(wheel_slips(c * hub_x + sn * hub_y, -sn * hub_x + c * hub_y,
+                                       omegas[i] * R, v0, bk))
+            return [c for c, _ in cs], [sn for _, sn in cs], out
+
+        if not chassis.steers:
+            cos_d, sin_d, fixed = slips(commanded_cs)
+        memo = {}
+        loop, wheel_loads, warm_acceleration = SteerLoop.started(chassis, commanded_cs, hubs, v0,
+                                                                 bk, wheel_loads)
+
+        def evaluate(loads, ax, ay):
+            phi = roll_angle if dynamic_roll else chassis.roll_angle_rad(ay)
+            gammas = chassis.cambers(phi)
+            if chassis.steers:
+                cos_d, sin_d, wheel = slips(loop.frames(phi, gammas, loads))
+            else:
+                cos_d, sin_d, wheel = memo["cos"], memo["sin"], fixed
+            kappas = [w[0] for w in wheel]
+            alphas = [w[1] for w in wheel]
+            if bk is _backend.NUMPY and self.group_tyre_calls:   # one call per group of wheels
+                forces = self._grouped_forces(kappas, alphas, loads, gammas)
+            else:                           # floats (four scalar calls are cheapest), CasADi
+                forces = [self._tyres[i](kappas[i], alphas[i], loads[i], gammas[i], bk)
+                          for i in range(4)]
+            body_x = [f[0] * cos_d[i] - f[1] * sin_d[i] for i, f in enumerate(forces)]
+            body_y = [f[0] * sin_d[i] + f[1] * cos_d[i] for i, f in enumerate(forces)]
+            memo.update(forces=forces, cos=cos_d, sin=sin_d, wheel=wheel, roll=phi,
+                        cambers=gammas, body=(body_x, body_y), accelerations=(ax, ay))
+            if chassis.steers:      # the load solve sees the forces of the next steer step
+                body_x, body_y = loop.load_solve_forces(phi, forces, alphas, gammas, body_x,
+                                                        body_y, cos_d, sin_d)
+            return forces, body_x, body_y
+
+        if not chassis.steers:
+            memo.update(cos=cos_d, sin=sin_d)
         drag = -0.5 * p.air_density_kg_m3 * p.drag_area_m2 * vx * bk.abs(vx)
         rolling = -p.rolling_resistance_coefficient * m * p.gravity_m_s2 * vx / slip_speed(
             vx, v0, bk)
         external_x = drag + rolling
-
-        def evaluate(loads):
-            if bk is _backend.NUMPY and self.group_tyre_calls:   # one call per group of wheels
-                forces = self._grouped_forces(kappas, alphas, loads)
-            else:                           # floats (four scalar calls are cheapest), CasADi
-                forces = [self._tyres[i](kappas[i], alphas[i], loads[i], self.camber_rad[i],
-                                         bk) for i in range(4)]
-            body_x = [f[0] * cos_d[i] - f[1] * sin_d[i] for i, f in enumerate(forces)]
-            body_y = [f[0] * sin_d[i] + f[1] * cos_d[i] for i, f in enumerate(forces)]
-            return forces, body_x, body_y
+        static = self.static_loads_n
+        if dynamic_roll:
+            offsets = sus.lateral_load_transfer_n(p, p.chassis, 0.0, roll_angle, roll_rate)
+            static = tuple(static[i] + (1.0 if i % 2 else -1.0) * offsets[i // 2]
+                           for i in range(4))
 
         if self.load_transfer:
             loads, forces, body_x, body_y = solve_wheel_loads(
-                evaluate, self.static_loads_n, self.transfer_x, self.transfer_y, m,
+                evaluate, static, self.transfer_x, self.transfer_y, m,
                 external_x + 0.0 * vx, 0.0, self.load_transfer_iterations
                 if load_iterations is None else load_iterations, bk,
-                guess_x=0.0 if wheel_loads is not None else bounded_guess(
+                guess_x=warm_acceleration[0] if warm_acceleration is not None else 0.0
+                if wheel_loads is not None else bounded_guess(
                     (sum(drive) - sum(brake[i] * omegas[i] / bk.sqrt(
                         omegas[i] * omegas[i] + self.brake_hold_speed_rad_s ** 2)
                         for i in range(4))) / (R * m) + external_x / m, bk),
-                guess_y=0.0 if wheel_loads is not None else bounded_guess(vx * yaw_rate, bk),
-                start_loads=wheel_loads)
+                guess_y=warm_acceleration[1] if warm_acceleration is not None else
+                bounded_guess(vx * yaw_rate, bk) if wheel_loads is None else 0.0,
+                start_loads=wheel_loads, lateral_sensitivity=loop.lateral_sensitivity(),
+                acceleration_limit=LOOP_ACCELERATION_LIMIT_M_S2 if chassis.steers
+                or chassis.cambers_roll else None)
         else:
-            loads = [s + 0.0 * vx for s in self.static_loads_n]
-            forces, body_x, body_y = evaluate(loads)
+            loads = [s_ + 0.0 * vx for s_ in static]
+            forces, body_x, body_y = evaluate(loads, 0.0 * vx, bounded_guess(vx * yaw_rate, bk))
+        cos_d, sin_d, wheel = memo["cos"], memo["sin"], memo["wheel"]
+        body_x, body_y = memo["body"]
+        kappas = [w[0] for w in wheel]
+        alphas = [w[1] for w in wheel]
+        v_dens = [w[2] for w in wheel]
+        roll_used = memo["roll"]
 
-        fx_body = sum(body_x) + external_x
-        fy_body = sum(body_y)
-        yaw_moment = sum(self.corner_x_m[i] * body_y[i] - self.corner_y_m[i] * body_x[i]
-                         for i in range(4))
+        fx_body = wheel_sum(body_x) + external_x
+        fy_body = wheel_sum(body_y)
+        yaw_moment = wheel_sum(self.corner_x_m[i] * body_y[i] - self.corner_y_m[i] * body_x[i]
+                               for i in range(4))
         if self.aligning_torque:
-            yaw_moment = yaw_moment + sum(forces[i][2] for i in range(4))
+            yaw_moment = yaw_moment + wheel_sum(forces[i][2] for i in range(4))
         ax_body = fx_body / m
         ay_body = fy_body / m
+        roll_rates = {}
+        lateral = ay_body
+        if dynamic_roll:
+            roll_acceleration = self._roll_acceleration(fy_body, roll_angle, roll_rate)
+            roll_rates = {"roll_angle_rad": roll_rate, "roll_rate_rad_s": roll_acceleration}
+            lateral = ay_body + self._roll_lever_m * roll_acceleration   # the roll axis's
         wb = self.brake_hold_speed_rad_s
         wheel_acc = []
         brake_torque = []
@@ -218,9 +290,10 @@ class TwoTrack(Model):
             brake_torque.append(friction)
             wheel_acc.append((drive[i] - friction - R * forces[i][0]) / p.wheel_inertia_kg_m2)
         dx, dy, dpsi = path_rates(vx, vy, yaw_rate, yaw_angle, bk)
-        derivative = s.ordered(vx_m_s=ax_body + vy * yaw_rate, vy_m_s=ay_body - vx * yaw_rate,
+        derivative = s.ordered(vx_m_s=ax_body + vy * yaw_rate, vy_m_s=lateral - vx * yaw_rate,
                                yaw_rate_rad_s=yaw_moment / p.yaw_inertia_kg_m2, x_m=dx, y_m=dy,
-                               yaw_angle_rad=dpsi, **dict(zip(WHEEL_SPEED_STATES, wheel_acc)))
+                               yaw_angle_rad=dpsi, **dict(zip(WHEEL_SPEED_STATES, wheel_acc)),
+                               **roll_rates)
         entries = o = None
 
         if stiffness:
@@ -274,12 +347,16 @@ class TwoTrack(Model):
         if outputs:
             if self.load_transfer:
                 # the accelerations the loads were solved for vs those the final forces give
-                lon, lat_f = self.transfer_x[2], self.transfer_y[1]
-                ax_used = ((loads[2] - self.static_loads_n[2]) + (loads[3]
-                           - self.static_loads_n[3])) / (2.0 * lon)
-                ay_used = ((loads[1] - self.static_loads_n[1]) - (loads[0]
-                           - self.static_loads_n[0])) / (2.0 * lat_f)
-                residual = bk.sqrt((ax_body - ax_used) ** 2 + (ay_body - ay_used) ** 2)
+                lon = self.transfer_x[2]
+                lateral_transfer = self.transfer_y[1] + self.transfer_y[3]
+                ax_used = ((loads[2] - static[2]) + (loads[3] - static[3])) / (2.0 * lon)
+                error = (ax_body - ax_used) ** 2
+                if not is_zero(lateral_transfer):
+                    ay_used = ((loads[1] - static[1]) - (loads[0] - static[0])
+                               + (loads[3] - static[3]) - (loads[2] - static[2])) / (
+                        2.0 * lateral_transfer)
+                    error = error + (ay_body - ay_used) ** 2
+                residual = bk.sqrt(error)
             else:
                 residual = 0.0 * vx
             o = named_outputs(
@@ -289,8 +366,12 @@ class TwoTrack(Model):
                  "rear": (0.5 * (alphas[2] + alphas[3]), loads[2] + loads[3],
                           forces[2][0] + forces[3][0], forces[2][1] + forces[3][1])},
                 drag, rolling, residual, extra=(("rear_steer_angle_rad", rear_steer),))
+            angles = ([commanded[i] + loop.steer[i] for i in range(4)] if chassis.steers
+                      else list(commanded))
+            o.update(self._chassis_outputs(steer, angles, roll_used, memo, loop, forces, bk,
+                                           roll_acceleration if dynamic_roll else None))
             for i, corner in enumerate(CORNERS):
-                o[f"wheel_steer_angle_{corner}_rad"] = deltas[i]
+                o[f"wheel_steer_angle_{corner}_rad"] = angles[i]
                 o[f"wheel_load_{corner}_n"] = loads[i]
                 o[f"slip_ratio_{corner}"] = kappas[i]
                 o[f"slip_angle_{corner}_rad"] = alphas[i]
@@ -299,7 +380,29 @@ class TwoTrack(Model):
                 o[f"aligning_torque_{corner}_n_m"] = forces[i][2]
                 o[f"brake_friction_torque_{corner}_n_m"] = brake_torque[i]
                 o[f"drive_torque_{corner}_n_m"] = drive[i]
-        return Evaluation(derivative, o, entries, loads)
+        warm = warm_start(loads, memo["accelerations"], loop.steer, chassis)
+        return Evaluation(derivative, o, entries, warm)
+
+    def _roll_acceleration(self, lateral_force, roll_angle, roll_rate):
+        """d(roll rate)/dt [rad/s^2] of the roll degree of freedom (vehicle.suspension):
+        (I - m h'^2) phi'' = h' sum F_y + (m g h' - K_phi) phi - c_phi phi' (the inertia about
+        the roll axis less the CG's share, the CG's lateral acceleration being the roll axis's
+        minus h' phi'')."""
+        return roll_dynamics(self.params, lateral_force, roll_angle, roll_rate)
+
+    def _chassis_outputs(self, steer, angles, roll, memo, loop, forces, bk, roll_acceleration):
+        """The chassis's named outputs (vehicle.model.CornerChassis.outputs and the angles)."""
+        chassis = self.chassis
+        o = {"steering_wheel_angle_rad": self.params.steering.ratio * steer,
+             "road_wheel_angle_front_rad": 0.5 * (angles[0] + angles[1]),
+             "roll_angle_rad": roll + 0.0 * steer}
+        if roll_acceleration is not None:
+            o["roll_acceleration_rad_s2"] = roll_acceleration
+        steers = loop.steer if chassis.steers else [0.0 * steer] * 4
+        o.update(chassis.outputs(roll + 0.0 * steer, steers, forces, CORNERS, bk))
+        for i, corner in enumerate(CORNERS):
+            o[f"camber_{corner}_rad"] = memo["cambers"][i] + 0.0 * steer
+        return o
 
     # ------------------------------------------------------------------ commands
     def wheel_torques(self, longitudinal_force):
@@ -397,7 +500,8 @@ def two_track(params, **options) -> TwoTrack:
     options: low_speed_m_s (slip regularisation width, default 0.5 m/s), brake_hold_speed_rad_s
     (brake friction regularisation, default 0.05 rad/s), load_transfer (default True),
     load_transfer_iterations (default 2), aligning_torque (default True: the tyres' aligning
-    torques act on the yaw moment).
+    torques act on the yaw moment and the compliance steer), roll ("quasi_static", the default,
+    or "dynamic": the roll degree of freedom).
     """
     from vehicle.parameters import load
     return TwoTrack(load(params), **options)

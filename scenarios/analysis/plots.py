@@ -29,13 +29,28 @@ def finish(fig):
 
 
 def handling_diagram(radius, speed, ramp, title, radius_m, speed_m_s, wheelbase_m, gravity,
-                     gradient_fit=None):
-    """radius, speed: dicts of arrays from the steady-state solver; ramp: dict or None."""
-    fig, axes = figure(2, 2, title, height=8.0)
+                     gradient_fit=None, budgets=None, budget_total=None):
+    """radius, speed: dicts of arrays from the steady-state solver; ramp: dict or None;
+    budgets: {label: {term: deg/g}} (the understeer budgets, a third column of the figure,
+    :func:`understeer_budget_bars`) or None; budget_total: {label: K [deg/g]}."""
+    if budgets:
+        fig = plt.figure(figsize=(16.0, 8.0))
+        fig.suptitle(title, fontsize=12)
+        grid = fig.add_gridspec(2, 3, width_ratios=(1.0, 1.0, 1.1))
+        axes = np.array([[fig.add_subplot(grid[i, j]) for j in range(2)] for i in range(2)])
+        for ax in axes.flat:
+            ax.grid(True, alpha=0.35)
+        understeer_budget_bars(fig.add_subplot(grid[:, 2]), budgets, budget_total)
+    else:
+        fig, axes = figure(2, 2, title, height=8.0)
     ax = axes[0, 0]
     ay_r = radius["lateral_acceleration_m_s2"]
     ax.plot(ay_r, radius["steer_angle_rad"] * DEG, "C0-", lw=2,
             label=f"constant radius {radius_m:g} m (speed rising)")
+    if "road_wheel_angle_front_rad" in radius and not np.allclose(
+            radius["road_wheel_angle_front_rad"], radius["steer_angle_rad"]):
+        ax.plot(ay_r, radius["road_wheel_angle_front_rad"] * DEG, "C0--", lw=1,
+                label="  its mean front road-wheel angle (after compliance)")
     ax.plot(ay_r, np.full_like(ay_r, wheelbase_m / radius_m * DEG), "C0:",
             label=f"Ackermann steer L/R = {wheelbase_m / radius_m * DEG:.2f} deg")
     ay_s = speed["lateral_acceleration_m_s2"]
@@ -47,8 +62,8 @@ def handling_diagram(radius, speed, ramp, title, radius_m, speed_m_s, wheelbase_
         ax.plot(ramp["lateral_acceleration_m_s2"], ramp["steer_angle_rad"] * DEG, "k--", lw=1,
                 label="slow steer ramp simulation (0.1 deg/s)")
     ax.set_xlabel("lateral acceleration a_y [m/s^2]")
-    ax.set_ylabel("road-wheel steer angle [deg]")
-    ax.set_title("Steer angle")
+    ax.set_ylabel("steering-wheel angle / overall ratio [deg]")
+    ax.set_title("Steer angle (road-wheel basis)")
     ax.legend(fontsize=7.5, loc="upper left")
 
     ax = axes[0, 1]
@@ -82,6 +97,50 @@ def handling_diagram(radius, speed, ramp, title, radius_m, speed_m_s, wheelbase_
     return finish(fig)
 
 
+BUDGET_LABELS = {
+    "tyre_cornering_compliance": "tyre cornering stiffness",
+    "lateral_load_transfer": "lateral load transfer",
+    "aligning_torque": "aligning torque",
+    "roll_steer": "roll steer",
+    "roll_camber": "roll camber",
+    "lateral_force_compliance_steer": "lateral-force compliance steer",
+    "aligning_torque_compliance_steer": "aligning-torque compliance steer",
+    "steering_compliance": "steering compliance",
+    "other": "other (drive force, track, combined slip)",
+}
+
+
+def understeer_budget_bars(ax, budgets, totals=None):
+    """Horizontal bars of understeer budgets (Bundorf): budgets {label: {term: deg/g}} side by
+    side per term (the first label is the car, further ones e.g. a tyre variant); totals
+    {label: K [deg/g]} as the last group. Positive = understeer."""
+    labels = list(budgets)
+    terms = [t for t in BUDGET_LABELS if any(t in b for b in budgets.values())]
+    rows = terms + (["total"] if totals else [])
+    height = 0.8 / len(labels)
+    y = np.arange(len(rows))[::-1]
+    for k, label in enumerate(labels):
+        values = [budgets[label].get(t, 0.0) for t in terms]
+        if totals:
+            values.append(totals.get(label, sum(values)))
+        offset = (k - (len(labels) - 1) / 2) * height
+        bars = ax.barh(y - offset, values, height=height * 0.95, color=f"C{k}", label=label)
+        for bar, value in zip(bars, values):
+            ax.text(bar.get_width(), bar.get_y() + bar.get_height() / 2, f" {value:+.2f}",
+                    va="center", ha="left" if value >= 0 else "right", fontsize=7)
+    ax.set_yticks(y)
+    ax.set_yticklabels([BUDGET_LABELS.get(t, "understeer gradient K (sum)") for t in rows],
+                       fontsize=8)
+    ax.axvline(0.0, color="0.3", lw=0.8)
+    ax.set_xlabel("contribution to K [deg/g] (> 0: understeer)")
+    ax.set_title("Understeer budget (Bundorf), linear range")
+    lo, hi = ax.get_xlim()
+    ax.set_xlim(min(lo, 0.0) - 0.15 * (hi - lo), hi + 0.2 * (hi - lo))
+    ax.legend(fontsize=7, loc="upper right")
+    ax.grid(True, axis="x", alpha=0.35)
+    return ax
+
+
 def mark_response(ax, t_reference, steady, response_time, peak_time, peak_value, colour):
     """Steady-state line, 90 % level, response-time and peak markers of ISO 7401."""
     ax.axhline(steady, color=colour, lw=0.8, ls=":", label="steady state")
@@ -94,11 +153,17 @@ def mark_response(ax, t_reference, steady, response_time, peak_time, peak_value,
                 label=f"peak at +{peak_time:.3f} s")
 
 
-def step_steer(t, steer, yaw_rate, lateral, sideslip, speed, marks, title):
-    """Step-steer histories: inputs and responses against time (degrees for angles)."""
+def step_steer(t, steer, yaw_rate, lateral, sideslip, speed, marks, title, road_wheel=None,
+               steering_ratio=1.0):
+    """Step-steer histories: inputs and responses against time (degrees for angles); steer:
+    the steering-wheel angle on the road-wheel basis (the input), road_wheel: the mean front
+    road-wheel angle after compliance (or None)."""
     fig, axes = figure(2, 2, title, height=7.8)
     ax = axes[0, 0]
-    ax.plot(t, steer * DEG, "C0", lw=2, label="road-wheel steer angle")
+    ax.plot(t, steer * DEG, "C0", lw=2,
+            label=f"steering-wheel angle / {steering_ratio:g} (the input)")
+    if road_wheel is not None:
+        ax.plot(t, road_wheel * DEG, "C0--", lw=1, label="mean front road-wheel angle")
     ax.axvline(marks["reference_time_s"], color="0.3", lw=0.8, ls="-.",
                label="50 % of steer input (t = 0 of ISO 7401)")
     ax.set_xlabel("time [s]")
@@ -221,7 +286,7 @@ def bode(frequency_hz, responses, checks, title):
             phase.semilogx(f, np.degrees(ph), "C3o", ms=4, label="nonlinear swept sine")
         gain.set_xlabel("steer frequency [Hz]")
         gain.set_ylabel(f"gain [{unit}]")
-        gain.set_title(f"{label}: gain per road-wheel steer")
+        gain.set_title(f"{label}: gain per steer input (steering-wheel angle / ratio)")
         phase.set_xlabel("steer frequency [Hz]")
         phase.set_ylabel("phase [deg]")
         phase.set_title(f"{label}: phase")
@@ -262,8 +327,10 @@ def sine_with_dwell(runs, marks, title):
     return finish(fig)
 
 
-def double_lane_change(course, columns, outlines, reference, title, hit_cones):
-    """course: dict of sections and cones; columns: time histories with x_m, y_m ..."""
+def double_lane_change(course, columns, outlines, reference, title, hit_cones,
+                       steering_ratio=1.0, comparison=None):
+    """course: dict of sections and cones; columns: time histories with x_m, y_m ...;
+    comparison: (label, columns) of a second run drawn thin (e.g. the other roll model)."""
     fig = plt.figure(figsize=(12.5, 8.5))
     fig.suptitle(title, fontsize=12)
     grid = fig.add_gridspec(2, 2, height_ratios=(1.2, 1.0))
@@ -278,6 +345,9 @@ def double_lane_change(course, columns, outlines, reference, title, hit_cones):
                 label=f"cones hit: {len(hit_cones)}")
     ax.plot(reference[0], reference[1], "k--", lw=0.8, label="driver's reference path")
     ax.plot(columns["x_m"], columns["y_m"], "C0", lw=2, label="path of the CG")
+    if comparison is not None:
+        ax.plot(comparison[1]["x_m"], comparison[1]["y_m"], "C6", lw=1.2,
+                label=f"path of the CG, {comparison[0]}")
     for i, outline in enumerate(outlines):
         ax.plot(outline[:, 0], outline[:, 1], color="C0", lw=0.7, alpha=0.6,
                 label="body outline" if i == 0 else None)
@@ -289,11 +359,21 @@ def double_lane_change(course, columns, outlines, reference, title, hit_cones):
     ax.grid(True, alpha=0.35)
     x = columns["x_m"]
     left = fig.add_subplot(grid[1, 0])
-    left.plot(x, columns["steer_angle_rad"] * DEG, "C2", lw=1.8, label="road-wheel steer [deg]")
+    left.plot(x, columns["steer_angle_rad"] * DEG * steering_ratio / 10, "C2", lw=1.8,
+              label="steering-wheel angle / 10 [deg]")
     left.plot(x, columns["sideslip_angle_rad"] * DEG, "C3", lw=1.8, label="sideslip [deg]")
+    if "roll_angle_rad" in columns:
+        left.plot(x, columns["roll_angle_rad"] * DEG, "C8", lw=1.5, label="roll angle [deg]")
+    if comparison is not None:
+        other = comparison[1]
+        left.plot(other["x_m"], other["steer_angle_rad"] * DEG * steering_ratio / 10, "C2",
+                  lw=0.8, ls="--", label=f"steering-wheel angle / 10, {comparison[0]}")
+        if "roll_angle_rad" in other:
+            left.plot(other["x_m"], other["roll_angle_rad"] * DEG, "C8", lw=0.8, ls="--",
+                      label=f"roll angle, {comparison[0]}")
     left.set_xlabel("x [m]")
     left.set_ylabel("angle [deg]")
-    left.set_title("Steer and sideslip angles")
+    left.set_title("Steer, sideslip and roll angles")
     left.legend(fontsize=8)
     left.grid(True, alpha=0.35)
     right = fig.add_subplot(grid[1, 1])
@@ -301,6 +381,12 @@ def double_lane_change(course, columns, outlines, reference, title, hit_cones):
                label="lateral acceleration [m/s^2]")
     right.plot(x, columns["yaw_rate_rad_s"] * DEG / 10, "C5", lw=1.8, label="yaw rate / 10 [deg/s]")
     right.plot(x, columns["speed_m_s"], "C7", lw=1.2, label="speed [m/s]")
+    if comparison is not None:
+        other = comparison[1]
+        right.plot(other["x_m"], other["lateral_acceleration_m_s2"], "C4", lw=0.8, ls="--",
+                   label=f"lateral acceleration, {comparison[0]}")
+        right.plot(other["x_m"], other["yaw_rate_rad_s"] * DEG / 10, "C5", lw=0.8, ls="--",
+                   label=f"yaw rate / 10, {comparison[0]}")
     right.set_xlabel("x [m]")
     right.set_ylabel("m/s^2, deg/s / 10, m/s")
     right.set_title("Lateral acceleration, yaw rate, speed")

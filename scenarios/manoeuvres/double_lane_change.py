@@ -27,9 +27,13 @@ solved with HiGHS through CasADi). ``path=centres`` is the lane centre line with
 (smootherstep) transitions over sections 2 and 4 - much sharper (for comparison).
 
 Metrics: cones hit (a cone counts when it lies inside the body outline at some instant), the
-largest distance of a body corner outside the lane in sections 1, 3 and 5, the peaks of
-road-wheel and steering-wheel angle (``steering_ratio``), yaw rate, sideslip and lateral
-acceleration, the exit speed. ``search_max_speed=true`` bisects on the entry speed for the
+largest distance of a body corner outside the lane in sections 1, 3 and 5, the peaks of the
+steering-wheel angle (the car's overall ratio times the steer input), the mean front road-wheel
+angle (after the compliance steer), yaw rate, sideslip, roll angle and lateral acceleration,
+the exit speed. ``roll_comparison`` (default on, a compliant chassis) drives the course again
+with the other roll model (the roll degree of freedom against the quasi-static roll) and
+reports that run's metrics under ``roll_<model>.``: the effect of the body's roll dynamics.
+``search_max_speed=true`` bisects on the entry speed for the
 highest speed passing without cones (``max_passing_speed_m_s``).
 """
 
@@ -42,8 +46,8 @@ import numpy as np
 from scenarios.analysis import plots
 from scenarios.analysis.driver import PreviewDriver, SpeedController, simulate
 from scenarios.errors import ScenarioError
-from scenarios.registry import (COMBINED_SLIP, MODEL, Parameter, ScenarioResult, scenario,
-                                vehicle_model)
+from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, ROLL, Parameter, ScenarioResult,
+                                scenario, vehicle_model)
 
 DEG = 180.0 / math.pi
 LENGTHS_M = (12.0, 13.5, 11.0, 12.5, 12.0)  # ISO 3888-2:2011 Table 1, sections 1-5
@@ -280,6 +284,28 @@ def drive(m, params, p, track, reference, geometry, speed_m_s):
     return data, hit, corners, in_course
 
 
+def run_metrics(m, data, hit, corners, in_course, track, reference):
+    """The metrics of one run (module docstring)."""
+    inside = lambda key: data[key][in_course]      # noqa: E731
+    steer_peak = float(np.max(np.abs(inside("steer_angle_rad"))))
+    return {
+        "cones_hit_count": int(hit.sum()),
+        "passed": bool(hit.sum() == 0),
+        "max_deviation_outside_lane_m": violation(track["sections"], corners),
+        "peak_road_wheel_steer_angle_deg": float(np.max(np.abs(
+            inside("road_wheel_angle_front_rad")))) * DEG,
+        "peak_steering_wheel_angle_deg": steer_peak * DEG * m.steering_ratio,
+        "peak_yaw_rate_deg_s": float(np.max(np.abs(inside("yaw_rate_rad_s")))) * DEG,
+        "peak_sideslip_angle_deg": float(np.max(np.abs(inside("sideslip_angle_rad")))) * DEG,
+        "peak_roll_angle_deg": float(np.max(np.abs(inside("roll_angle_rad")))) * DEG,
+        "peak_lateral_acceleration_m_s2": float(np.max(np.abs(
+            inside("lateral_acceleration_m_s2")))),
+        "max_path_deviation_m": float(np.max(np.abs(inside("y_m") - reference(inside("x_m"))))),
+        "entry_speed_m_s": float(np.interp(track["edges"][0], data["x_m"], data["speed_m_s"])),
+        "exit_speed_m_s": float(np.interp(track["edges"][-1], data["x_m"], data["speed_m_s"])),
+    }
+
+
 def passes(m, params, p, track, reference, geometry, speed_m_s):
     """True when a run at speed_m_s hits no cone (a spin or stop counts as a failure)."""
     try:
@@ -335,10 +361,9 @@ def bisect_speed(passing, low_m_s, high_m_s, tolerance_m_s):
               Parameter("speed_control", "coast", "-",
                         "coast (throttle released at entry, ISO 3888-2 Annex A) or hold the "
                         "speed", choices=("coast", "hold")),
-              Parameter("steering_ratio", 16.0, "-",
-                        "steering-wheel to road-wheel angle ratio, for the metric only (passenger "
-                        "cars 14-18; engineering estimate)",
-                        1.0, 40.0),
+              Parameter("roll_comparison", True, "-",
+                        "drive the course again with the other roll model (quasi-static / "
+                        "dynamic) and report its metrics under roll_<model>."),
               Parameter("run_up_m", 30.0, "m", "straight running before the course", 5.0, 200.0),
               Parameter("sample_time_s", 0.005, "s", "output sample interval", 0.0005, 0.05),
               Parameter("search_max_speed", False, "-",
@@ -347,13 +372,13 @@ def bisect_speed(passing, low_m_s, high_m_s, tolerance_m_s):
               Parameter("search_high_m_s", 35.0, "m/s", "highest speed of the search", 3.0,
                         60.0),
               Parameter("search_tolerance_m_s", 0.1, "m/s", "bisection tolerance", 0.01, 5.0),
-              MODEL, COMBINED_SLIP))
+              MODEL, COMBINED_SLIP, CHASSIS, ROLL))
 def double_lane_change(setup, p):
     if p.search_max_speed and p.search_low_m_s >= p.search_high_m_s:
         raise ScenarioError(f"search_low_m_s = {p.search_low_m_s:g} m/s must be below "
                             f"search_high_m_s = {p.search_high_m_s:g} m/s")
     params = setup.parameters(p.combined_slip)
-    m = vehicle_model(params, p.model)
+    m = vehicle_model(params, p.model, p.chassis, p.roll)
     geometry = Geometry(params)
     track = course(geometry.width, p.run_up_m)
     if p.path == "planned":
@@ -363,24 +388,16 @@ def double_lane_change(setup, p):
         track = mirrored(track)
     reference = track["reference"]
     data, hit, corners, in_course = drive(m, params, p, track, reference, geometry, p.speed_m_s)
-    inside = lambda key: data[key][in_course]
-    steer_peak = float(np.max(np.abs(inside("steer_angle_rad"))))
-    metrics = {
-        "cones_hit_count": int(hit.sum()),
-        "passed": bool(hit.sum() == 0),
-        "max_deviation_outside_lane_m": violation(track["sections"], corners),
-        "peak_road_wheel_steer_angle_deg": steer_peak * DEG,
-        "peak_steering_wheel_angle_deg": steer_peak * DEG * p.steering_ratio,
-        "peak_yaw_rate_deg_s": float(np.max(np.abs(inside("yaw_rate_rad_s")))) * DEG,
-        "peak_sideslip_angle_deg": float(np.max(np.abs(inside("sideslip_angle_rad")))) * DEG,
-        "peak_lateral_acceleration_m_s2": float(np.max(np.abs(
-            inside("lateral_acceleration_m_s2")))),
-        "max_path_deviation_m": float(np.max(np.abs(inside("y_m") - reference(inside("x_m"))))),
-        "entry_speed_m_s": float(np.interp(track["edges"][0], data["x_m"], data["speed_m_s"])),
-        "exit_speed_m_s": float(np.interp(track["edges"][-1], data["x_m"], data["speed_m_s"])),
-        "vehicle_width_m": geometry.width,
-        "lane_widths_m": list(track["widths_m"]),
-    }
+    metrics = run_metrics(m, data, hit, corners, in_course, track, reference)
+    metrics.update({"vehicle_width_m": geometry.width, "lane_widths_m": list(track["widths_m"])})
+    comparison = None
+    if p.roll_comparison and p.chassis != "rigid":
+        other_roll = "dynamic" if p.roll == "quasi_static" else "quasi_static"
+        other = vehicle_model(params, p.model, p.chassis, other_roll)
+        run = drive(other, params, p, track, reference, geometry, p.speed_m_s)
+        metrics.update({f"roll_{other_roll}.{key}": value
+                        for key, value in run_metrics(other, *run, track, reference).items()})
+        comparison = (f"roll {other_roll.replace('_', '-')}", run[0])
     notes = []
     if p.search_max_speed:
         best, runs = bisect_speed(
@@ -394,7 +411,8 @@ def double_lane_change(setup, p):
     every = max(1, int(round(0.25 / p.sample_time_s)))
     outlines = [np.vstack([c, c[:1]]) for c in corners[in_course][::every]]
     x_ref = np.linspace(track["edges"][0] - 5, track["edges"][-1] + 5, 400)
-    title = (f"Double lane change (ISO 3888-2), {params.name}, {m.name}, entry "
+    title = (f"Double lane change (ISO 3888-2), {params.name}, {m.name}, {p.chassis} chassis, "
+             f"roll {p.roll.replace('_', '-')},\nentry "
              f"{p.speed_m_s:g} m/s, {p.first_turn} first, {p.speed_control}, MacAdam preview "
              f"{p.preview_s:g} s: "
              f"{int(hit.sum())} cones hit")
@@ -403,7 +421,7 @@ def double_lane_change(setup, p):
         title += ("\nno passing speed in the search range" if best is None else
                   f"\nhighest passing entry speed {best:.2f} m/s ({best * 3.6:.1f} km/h)")
     figure = plots.double_lane_change(track, data, outlines, (x_ref, reference(x_ref)), title,
-                                      track["cones"][hit])
+                                      track["cones"][hit], m.steering_ratio, comparison)
     columns = dict(data)
     columns["reference_y_m"] = reference(data["x_m"])
     return ScenarioResult(metrics, columns, figure, notes=notes)

@@ -9,7 +9,10 @@ chirp (f0 -> f1, ending at a zero of the steer, then a quiet tail so the respons
 which the transfer at chosen frequencies is the ratio of the Fourier integrals of the response
 and of the steer (exact for a linear system that starts and ends at rest). The speed is held by
 the speed controller (at straight running lateral and longitudinal motion decouple to first
-order, so this does not change the lateral transfer).
+order, so this does not change the lateral transfer). Gains are per steer input (steering-wheel
+angle over the overall ratio, the model's input); the steady-state gains per steering-wheel
+angle are reported besides (``*_steady_state_gain_per_steering_wheel_angle_*``). With
+``roll=dynamic`` the roll mode enters the response.
 """
 
 from __future__ import annotations
@@ -23,14 +26,15 @@ from scenarios.analysis import metrics as mx
 from scenarios.analysis import plots
 from scenarios.analysis.driver import SpeedController, simulate
 from scenarios.errors import ScenarioError
-from scenarios.registry import (COMBINED_SLIP, MODEL, Parameter, ScenarioResult, scenario,
-                                vehicle_model)
+from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, ROLL, Parameter, ScenarioResult,
+                                scenario, vehicle_model)
 
 OUTPUTS = ("yaw_rate_rad_s", "lateral_acceleration_m_s2")
 
 
 def steer_system(m, speed_m_s):
-    """python-control StateSpace from road-wheel steer to (yaw rate, lateral acceleration)."""
+    """python-control StateSpace from the steer input (steering-wheel angle / ratio) to (yaw
+    rate, lateral acceleration)."""
     import control
     x0, u0 = m.straight_running(speed_m_s)
     force = float(m.longitudinal_command(u0))
@@ -101,7 +105,7 @@ def chirp_run(m, x0, force, speed, amplitude, f0, f1, duration_s, tail_s, sample
               Parameter("chirp_duration_s", 30.0, "s", "swept sine: sweep duration", 2.0, 300.0),
               Parameter("chirp_lateral_acceleration_m_s2", 0.5, "m/s^2",
                         "swept sine: steady-state a_y of its steer amplitude", 0.01, 3.0),
-              MODEL, COMBINED_SLIP))
+              MODEL, COMBINED_SLIP, CHASSIS, ROLL))
 def frequency_response(setup, p):
     import control
     if p.frequency_min_hz >= p.frequency_max_hz:
@@ -111,7 +115,7 @@ def frequency_response(setup, p):
         raise ScenarioError(f"parameter chirp_start_hz = {p.chirp_start_hz:g} Hz is invalid; "
                             f"expected less than chirp_end_hz = {p.chirp_end_hz:g} Hz")
     params = setup.parameters(p.combined_slip)
-    m = vehicle_model(params, p.model)
+    m = vehicle_model(params, p.model, p.chassis, p.roll)
     system, x0, u0, force = steer_system(m, p.speed_m_s)
     frequency = np.logspace(math.log10(p.frequency_min_hz), math.log10(p.frequency_max_hz), 400)
     response = control.frequency_response(system, 2 * np.pi * frequency, squeeze=False)
@@ -125,6 +129,8 @@ def frequency_response(setup, p):
         phase = np.degrees(np.unwrap(np.angle(values[k])))
         peak_f, peak_ratio = resonance(frequency, gain, abs(dc[k]))
         metrics[f"{name}_steady_state_gain_{unit_key}"] = float(dc[k])
+        metrics[f"{name}_steady_state_gain_per_steering_wheel_angle_{unit_key}"] = float(
+            dc[k] / m.steering_ratio)
         metrics[f"{name}_peak_gain_frequency_hz"] = peak_f
         metrics[f"{name}_peak_to_steady_gain_ratio"] = peak_ratio
         metrics[f"{name}_bandwidth_hz"] = bandwidth(frequency, gain, abs(dc[k]))
@@ -172,7 +178,7 @@ def frequency_response(setup, p):
         metrics["check_steer_amplitude_deg"] = math.degrees(amplitude)
     responses = {label: (values[k], unit) for k, (label, unit) in
                  enumerate(zip(plots_labels(), ("1/s", "(m/s^2)/rad")))}
-    title = (f"Frequency response to steering, {params.name}, {m.name}, "
+    title = (f"Frequency response to steering, {params.name}, {m.name}, {p.chassis} chassis, "
              f"{p.speed_m_s:g} m/s (straight running)")
     figure = plots.bode(frequency, responses, checks, title)
     return ScenarioResult(metrics, columns, figure)

@@ -7,8 +7,23 @@ equal a_y, extrapolated to rate 0, against the constant-speed steady states.
 
 Definitions (ISO 4138:2021; Pacejka, Tyre and Vehicle Dynamics, 3rd ed., sect. 1.3):
   * understeer gradient K = d(delta - L/R)/d(a_y) with R = V/r the path radius (at constant
-    radius L/R is constant; at constant speed L/R = L r/V); road-wheel steer angle; reported in
-    deg/g and fitted by least squares over the linear range 0 < a_y <= linear_range;
+    radius L/R is constant; at constant speed L/R = L r/V) and delta the steering-wheel angle
+    over the overall steering ratio (ISO 4138's steering-wheel basis, the model's steer input);
+    reported in deg/g and fitted by least squares over the linear range 0 < a_y <=
+    linear_range; ``road_wheel_understeer_gradient_deg_per_g`` the same with the mean front
+    road-wheel angle (after the compliance steer); ``steering_wheel_angle_gradient_deg_per_g``
+    d(delta_H)/d(a_y) at constant radius (= ratio x K), ``constant_speed_...`` at constant speed;
+  * roll gradient d(phi)/d(a_y), deg/g (the body rolls out of the turn: > 0);
+  * the understeer budget (Bundorf): ``understeer_budget.<term>_deg_per_g``, K split into the
+    tyres' cornering stiffness, lateral load transfer, aligning torque, roll steer, roll camber,
+    lateral-force and aligning-torque compliance steer, steering compliance and ``other``,
+    computed exactly from the model at straight running at the constant-speed test's speed
+    (vehicle.understeer_budget.of_model: CasADi derivatives through vehicle.steady_state);
+    they sum to ``linear_understeer_gradient_deg_per_g``, the derivative at a_y = 0 of the
+    constant-speed branch's K, which the fitted gradients approach in the linear range. The
+    same budget for the tyres varied by ``budget_tyre_variant`` (e.g. cornering_stiffness=0.85)
+    under ``tyre_variant.understeer_budget.*``: what the tyre change does and what the chassis
+    does with it;
   * sideslip gradient d(beta)/d(a_y), same range, deg/g;
   * characteristic speed sqrt(L/K) for K > 0 (the speed of maximum yaw-rate gain),
     critical speed sqrt(-L/K) for K < 0 (the speed at which the yaw-rate gain becomes
@@ -28,21 +43,43 @@ from scenarios.analysis import metrics as mx
 from scenarios.analysis import plots
 from scenarios.analysis.driver import SpeedController, simulate
 from scenarios.errors import ScenarioError
-from scenarios.registry import (MODEL, COMBINED_SLIP, Parameter, ScenarioResult, scenario,
-                                vehicle_model)
+from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, ROLL, Parameter, ScenarioResult,
+                                scenario, vehicle_model)
 from scenarios.analysis.steady_state_solver import SteadyStateSolver
 
 DEG = 180.0 / math.pi
 
 
-def gradients(curve, wheelbase_m, gravity_m_s2, linear_range_m_s2):
-    """(understeer gradient, sideslip gradient) in deg/g of a steady-state branch."""
+def gradients(curve, wheelbase_m, gravity_m_s2, linear_range_m_s2, steer="steer_angle_rad"):
+    """(understeer gradient, sideslip gradient) in deg/g of a steady-state branch; steer: the
+    column of the steer angle (the input, or "road_wheel_angle_front_rad")."""
     ay = curve["lateral_acceleration_m_s2"]
     curvature = curve["yaw_rate_rad_s"] / curve["speed_m_s"]          # 1/R of the path
-    understeer = mx.linear_gradient(ay, curve["steer_angle_rad"] - wheelbase_m * curvature,
+    understeer = mx.linear_gradient(ay, curve[steer] - wheelbase_m * curvature,
                                     0.0, linear_range_m_s2)
     sideslip = mx.linear_gradient(ay, curve["sideslip_angle_rad"], 0.0, linear_range_m_s2)
     return understeer * DEG * gravity_m_s2, sideslip * DEG * gravity_m_s2
+
+
+def gradient_of(curve, key, gravity_m_s2, linear_range_m_s2):
+    """d(curve[key])/d(a_y) over the linear range [rad per m/s^2 x deg/g factor]: deg/g."""
+    return mx.linear_gradient(curve["lateral_acceleration_m_s2"], curve[key], 0.0,
+                              linear_range_m_s2) * DEG * gravity_m_s2
+
+
+def budget_metrics(model, speed_m_s, prefix=""):
+    """The model's understeer budget at straight running (vehicle.understeer_budget.of_model):
+    metric keys ``{prefix}understeer_budget.<term>_deg_per_g`` and the terms as a dict."""
+    from vehicle import understeer_budget
+    try:
+        budget = understeer_budget.of_model(model, speed_m_s)
+    except vehicle.VehicleError as error:
+        raise ScenarioError(f"the understeer budget at {speed_m_s:g} m/s failed: {error}") \
+            from None
+    terms = dict(budget.terms(), other=budget.other_deg_per_g)
+    metrics = {f"{prefix}understeer_budget.{term}_deg_per_g": float(value)
+               for term, value in terms.items()}
+    return metrics, terms, float(budget.understeer_gradient_deg_per_g), budget
 
 
 def speeds(understeer_deg_per_g, wheelbase_m, gravity_m_s2):
@@ -67,6 +104,31 @@ def ramp_simulation(m, solver, speed_m_s, steer_end_rad, rate_rad_s, settle_s=1.
     return result
 
 
+def variant_model(m, params, p):
+    """The same model with both axles' tyres varied by p.budget_tyre_variant (quantity=factor,
+    ...; tyre.Tyre.variant)."""
+    spec = p.budget_tyre_variant.strip()
+    factors = {}
+    try:
+        for item in spec.split(","):
+            key, eq, number = item.partition("=")
+            factor = float(number)
+            if not eq or not math.isfinite(factor) or factor <= 0.0:
+                raise ValueError
+            factors[key.strip()] = factor
+    except ValueError:
+        raise ScenarioError(f"parameter budget_tyre_variant = {spec!r} is invalid; expected "
+                            f"quantity=factor,... with positive factors (e.g. "
+                            f"cornering_stiffness=0.85) or none") from None
+    try:
+        varied = params.with_tyres(
+            front=params.tyre_front.variant(name=f"{params.tyre_front.name}@{spec}", **factors),
+            rear=params.tyre_rear.variant(name=f"{params.tyre_rear.name}@{spec}", **factors))
+    except Exception as error:        # tyre.TyreError, vehicle.VehicleError: a one-line reason
+        raise ScenarioError(f"parameter budget_tyre_variant = {spec!r}: {error}") from None
+    return vehicle_model(varied, p.model, p.chassis, p.roll)
+
+
 @scenario("steady_state_cornering",
           "ISO 4138 steady circular driving: handling diagram, understeer gradient, max a_y",
           parameters=(
@@ -76,12 +138,15 @@ def ramp_simulation(m, solver, speed_m_s, steer_end_rad, rate_rad_s, settle_s=1.
               Parameter("linear_range_m_s2", 2.0, "m/s^2",
                         "upper end of the linear range for the gradients", 0.3, 5.0),
               Parameter("ramp_check", True, "-", "cross-check with a slow steer-ramp simulation"),
-              Parameter("ramp_rate_deg_s", 0.1, "deg/s", "road-wheel steer rate of the ramp",
-                        0.01, 5.0),
-              MODEL, COMBINED_SLIP))
+              Parameter("ramp_rate_deg_s", 0.1, "deg/s",
+                        "steer rate of the ramp (steering-wheel angle / ratio)", 0.01, 5.0),
+              Parameter("budget_tyre_variant", "cornering_stiffness=0.85", "-",
+                        "tyre variant (quantity=factor,... of tyre.Tyre.variant, both axles) "
+                        "whose understeer budget is shown beside the car's; none: no variant"),
+              MODEL, COMBINED_SLIP, CHASSIS, ROLL))
 def steady_state_cornering(setup, p):
     params = setup.parameters(p.combined_slip)
-    m = vehicle_model(params, p.model)
+    m = vehicle_model(params, p.model, p.chassis, p.roll)
     wheelbase = params.wheelbase_m
     gravity = vehicle.GRAVITY_M_S2
     if p.radius_m < wheelbase:
@@ -110,6 +175,30 @@ def steady_state_cornering(setup, p):
             float(speed["lateral_acceleration_m_s2"].max()),
         "max_lateral_acceleration_speed_m_s": float(radius["speed_m_s"][-1]),
     }
+    ratio = m.params.steering.ratio
+    road_wheel, _ = gradients(radius, wheelbase, gravity, p.linear_range_m_s2,
+                              "road_wheel_angle_front_rad")
+    metrics["road_wheel_understeer_gradient_deg_per_g"] = road_wheel
+    metrics["steering_wheel_angle_gradient_deg_per_g"] = ratio * understeer
+    metrics["constant_speed_steering_wheel_angle_gradient_deg_per_g"] = ratio * gradient_of(
+        speed, "steer_angle_rad", gravity, p.linear_range_m_s2)
+    in_range = speed["lateral_acceleration_m_s2"] <= p.linear_range_m_s2
+    metrics["constant_speed_yaw_rate_gain_per_steering_wheel_angle_1_per_s"] = float(
+        mx.linear_gradient(speed["steer_angle_rad"][in_range] * ratio,
+                           speed["yaw_rate_rad_s"][in_range], 0.0, np.inf))
+    metrics["roll_gradient_deg_per_g"] = gradient_of(radius, "roll_angle_rad", gravity,
+                                                     p.linear_range_m_s2)
+    budget, terms, total, _ = budget_metrics(m, p.speed_m_s)
+    metrics.update(budget)
+    metrics["linear_understeer_gradient_deg_per_g"] = total
+    budgets, totals = {f"{params.name} ({m.name})": terms}, {f"{params.name} ({m.name})": total}
+    if p.budget_tyre_variant.strip().lower() not in ("", "none"):
+        variant = variant_model(m, params, p)
+        budget, terms, total, _ = budget_metrics(variant, p.speed_m_s, "tyre_variant.")
+        metrics.update(budget)
+        metrics["tyre_variant.linear_understeer_gradient_deg_per_g"] = total
+        label = f"tyres {p.budget_tyre_variant}"
+        budgets[label], totals[label] = terms, total
     ramp_columns = None
     if p.ramp_check:
         # two ramps, rate rho and 2 rho: a ramp lags its steady states by about rate x a time
@@ -144,8 +233,9 @@ def steady_state_cornering(setup, p):
         metrics["ramp_check_lateral_acceleration_range_m_s2"] = [float(grid[0]),
                                                                  float(grid[-1])]
     columns = {}
-    keys = ("speed_m_s", "lateral_acceleration_m_s2", "steer_angle_rad", "sideslip_angle_rad",
-            "yaw_rate_rad_s", "slip_angle_front_rad", "slip_angle_rear_rad",
+    keys = ("speed_m_s", "lateral_acceleration_m_s2", "steer_angle_rad",
+            "steering_wheel_angle_rad", "road_wheel_angle_front_rad", "sideslip_angle_rad",
+            "yaw_rate_rad_s", "roll_angle_rad", "slip_angle_front_rad", "slip_angle_rear_rad",
             "longitudinal_force_n")
     for prefix, curve in (("constant_radius", radius), ("constant_speed", speed)):
         for key in keys:
@@ -154,10 +244,12 @@ def steady_state_cornering(setup, p):
         for key, values in ramp_columns.items():
             columns[f"ramp_{key}"] = values
     title = (f"Steady-state cornering (ISO 4138), {params.name}"
-             f", {m.name}: K = {understeer:.2f} deg/g, a_y,max = "
+             f", {m.name}, {p.chassis} chassis: K = {understeer:.2f} deg/g, "
+             f"steering-wheel angle gradient {ratio * understeer:.1f} deg/g, a_y,max = "
              f"{metrics['max_lateral_acceleration_m_s2']:.2f} m/s^2")
     figure = plots.handling_diagram(radius.columns, speed.columns, ramp_columns, title, p.radius_m,
-                                    p.speed_m_s, wheelbase, gravity)
+                                    p.speed_m_s, wheelbase, gravity, budgets=budgets,
+                                    budget_total=totals)
     return ScenarioResult(metrics, columns, figure,
                           inputs={"limit_constant_radius": radius.limit_reason,
                                   "limit_constant_speed": speed.limit_reason})

@@ -1,6 +1,7 @@
 """Step steer (ISO 7401:2011, lateral transient response, step steer input).
 
-From straight running at the test speed (80 km/h by default) the road-wheel steer angle ramps
+From straight running at the test speed (80 km/h by default) the steering-wheel angle (the
+model's steer input, on the road-wheel basis: steering-wheel angle over the overall ratio) ramps
 in ``ramp_time_s`` (ISO 7401 asks for 10-90 % of the input in at most 0.15 s) to the angle whose
 steady state has the target lateral acceleration (4 m/s^2 by default), solved directly with
 :mod:`vehicle.steady_state`, and is held. The speed is held by a proportional
@@ -8,7 +9,11 @@ speed controller (ISO 7401 holds the throttle; holding the speed makes the stead
 the same speed, which is what the gain compares with). Metrics
 (:mod:`scenarios.analysis.metrics`): response time (50 % of the steer input to 90 % of the
 steady-state response), peak response time, overshoot ratio and steady-state gain, for yaw rate
-and lateral acceleration.
+and lateral acceleration. The gains are per steer input (``yaw_rate_gain_1_per_s``, per rad of
+steering-wheel angle over the ratio), per steering-wheel angle
+(``yaw_rate_gain_per_steering_wheel_angle_1_per_s``, ISO 7401's) and per mean front road-wheel
+angle in the steady state (``yaw_rate_gain_per_road_wheel_angle_1_per_s``, after the compliance
+steer); ``steering_wheel_angle_deg`` is the step's steering-wheel angle.
 """
 
 from __future__ import annotations
@@ -22,8 +27,8 @@ from scenarios.analysis import metrics as mx
 from scenarios.analysis import plots
 from scenarios.analysis.driver import SpeedController, simulate
 from scenarios.errors import ScenarioError
-from scenarios.registry import (COMBINED_SLIP, MODEL, Parameter, ScenarioResult, scenario,
-                                vehicle_model)
+from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, ROLL, Parameter, ScenarioResult,
+                                scenario, vehicle_model)
 
 DIRECTION = Parameter("steer_direction", "left", "-", "direction of the steer input",
                       choices=("left", "right"))
@@ -55,7 +60,7 @@ def response_marks(t, y, reference, window):
 def run_step(setup, p, params=None):
     """Simulate the step steer; returns (model, result, target steady state, steer angle)."""
     params = params or setup.parameters(p.combined_slip)
-    m = vehicle_model(params, p.model)
+    m = vehicle_model(params, p.model, p.chassis, p.roll)
     sign = 1.0 if p.steer_direction == "left" else -1.0
     target = target_steady_state(m, p.speed_m_s, sign * p.lateral_acceleration_m_s2)
     x0, u0 = m.straight_running(p.speed_m_s)
@@ -88,7 +93,7 @@ def run_step(setup, p, params=None):
               Parameter("steady_window_s", 1.0, "s", "window at the end for the steady state",
                         0.1, 10.0),
               Parameter("sample_time_s", 0.005, "s", "output sample interval", 0.0005, 0.05),
-              DIRECTION, MODEL, COMBINED_SLIP))
+              DIRECTION, MODEL, COMBINED_SLIP, CHASSIS, ROLL))
 def step_steer(setup, p):
     if p.steady_window_s >= p.duration_s - p.ramp_time_s:
         raise ScenarioError(f"parameter steady_window_s = {p.steady_window_s:g} s is invalid; "
@@ -106,6 +111,17 @@ def step_steer(setup, p):
     metrics.update(mx.step_response_metrics(t, lateral, steer, "lateral_acceleration",
                                             "m_s2_per_rad", p.steady_window_s))
     metrics["steer_angle_deg"] = math.degrees(steer_end)
+    ratio = m.steering_ratio
+    metrics["steering_wheel_angle_deg"] = math.degrees(ratio * steer_end)
+    for name, unit in (("yaw_rate", "1_per_s"), ("lateral_acceleration", "m_s2_per_rad")):
+        metrics[f"{name}_gain_per_steering_wheel_angle_{unit}"] = (
+            metrics[f"{name}_gain_{unit}"] / ratio)
+    road_wheel = target.outputs["road_wheel_angle_front_rad"]
+    metrics["road_wheel_angle_steady_state_deg"] = math.degrees(road_wheel)
+    metrics["yaw_rate_gain_per_road_wheel_angle_1_per_s"] = (
+        target.outputs["yaw_rate_rad_s"] / road_wheel)
+    metrics["roll_angle_steady_state_deg"] = math.degrees(
+        mx.steady_state_value(t, np.asarray(out["roll_angle_rad"]), p.steady_window_s))
     metrics["steady_state_solver_yaw_rate_gain_1_per_s"] = (
         target.outputs["yaw_rate_rad_s"] / target.steer_angle_rad)
     metrics["steady_state_solver_lateral_acceleration_gain_m_s2_per_rad"] = (
@@ -118,9 +134,10 @@ def step_steer(setup, p):
              "yaw_rate": response_marks(t, yaw, reference, p.steady_window_s),
              "lateral_acceleration": response_marks(t, lateral, reference, p.steady_window_s)}
     columns = result.to_columns()
-    title = (f"Step steer (ISO 7401), {m.params.name}, {m.name}, "
-             f"{p.speed_m_s:g} m/s, a_y = {p.lateral_acceleration_m_s2:g} m/s^2, steer "
-             f"{math.degrees(steer_end):.2f} deg")
+    title = (f"Step steer (ISO 7401), {m.params.name}, {m.name}, {p.chassis} chassis, "
+             f"{p.speed_m_s:g} m/s, a_y = {p.lateral_acceleration_m_s2:g} m/s^2, "
+             f"steering-wheel angle {math.degrees(ratio * steer_end):.1f} deg")
     figure = plots.step_steer(t, steer, yaw, lateral, np.asarray(out["sideslip_angle_rad"]),
-                              np.asarray(out["speed_m_s"]), marks, title)
+                              np.asarray(out["speed_m_s"]), marks, title,
+                              np.asarray(out["road_wheel_angle_front_rad"]), ratio)
     return ScenarioResult(metrics, columns, figure)

@@ -54,7 +54,8 @@ def test_driver_on_linear_single_track_settles_on_the_offset(sedan):
 
 
 def test_default_car_passes_at_60_km_h_without_cones():
-    document, _ = scenarios.run("double_lane_change", scenarios.Setup(), {"speed": SPEED_M_S})
+    document, result = scenarios.run("double_lane_change", scenarios.Setup(),
+                                     {"speed": SPEED_M_S, "roll_comparison": False})
     m = document["metrics"]
     assert m["cones_hit_count"] == 0 and m["passed"] is True
     assert m["max_deviation_outside_lane_m"] == 0.0
@@ -64,12 +65,22 @@ def test_default_car_passes_at_60_km_h_without_cones():
                                                 max(1.3 * width + 0.25, 3.0)])
     # coasting (throttle released at entry): the car slows
     assert m["exit_speed_m_s"] < m["entry_speed_m_s"] <= SPEED_M_S + 1e-6
+    # the steering-wheel angle: the car's overall ratio times the steer input; the road wheels
+    # turn less (the compliance steer of an understeering car takes steer away)
+    ratio = vehicle.load("midsize_sedan").steering.ratio
+    edges = dlc.course(width, 30.0)["edges"]                      # run_up_m = 30
+    x = np.asarray(result.columns["x_m"])
+    in_course = (x >= edges[0] - 1.0) & (x <= edges[-1] + 1.0)
+    steer = np.asarray(result.columns["steer_angle_rad"])[in_course]
     assert m["peak_steering_wheel_angle_deg"] == pytest.approx(
-        16.0 * m["peak_road_wheel_steer_angle_deg"])
+        ratio * np.degrees(np.max(np.abs(steer))), rel=1e-9)
+    assert m["peak_road_wheel_steer_angle_deg"] < m["peak_steering_wheel_angle_deg"] / ratio
+    assert 0.0 < m["peak_roll_angle_deg"] < 6.0
 
 
 def test_right_first_is_the_mirror_image():
-    settings = {"model": "single_track", "speed": 14.0, "sample_time": 0.01}
+    settings = {"model": "single_track", "speed": 14.0, "sample_time": 0.01,
+                "roll_comparison": False}
     left, _ = scenarios.run("double_lane_change", scenarios.Setup(), settings)
     right, _ = scenarios.run("double_lane_change", scenarios.Setup(),
                              dict(settings, first_turn="right"))
@@ -115,3 +126,16 @@ def test_speed_bisection_brackets_a_known_threshold(threshold):
     assert all(ok == (v <= threshold) for v, ok in runs)
     assert dlc.bisect_speed(lambda v: False, 10.0, 30.0, 0.05)[0] is None
     assert dlc.bisect_speed(lambda v: True, 10.0, 30.0, 0.05)[0] == 30.0
+
+
+def test_the_roll_comparison_drives_the_course_with_the_roll_degree_of_freedom():
+    document, result = scenarios.run("double_lane_change", scenarios.Setup(),
+                                     {"model": "single_track", "speed": 14.0,
+                                      "sample_time": 0.01})
+    m = document["metrics"]
+    assert m["roll_dynamic.passed"] is True
+    # the body's roll lags its quasi-static value: similar peaks, not the same run
+    assert m["roll_dynamic.peak_roll_angle_deg"] == pytest.approx(m["peak_roll_angle_deg"],
+                                                                  rel=0.25)
+    assert m["roll_dynamic.peak_steering_wheel_angle_deg"] != m["peak_steering_wheel_angle_deg"]
+    assert set(k[len("roll_dynamic."):] for k in m if k.startswith("roll_dynamic.")) <= set(m)

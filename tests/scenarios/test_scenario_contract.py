@@ -13,6 +13,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 import warnings
 
 import numpy as np
@@ -30,7 +31,8 @@ SMALL = {
     "sine_with_dwell": {"amplitude_factors": "3", "model": "single_track",
                         "sample_time_s": 0.01},
     "frequency_response": {"check": False, "model": "single_track"},
-    "double_lane_change": {"model": "single_track", "speed_m_s": 14.0, "sample_time_s": 0.01},
+    "double_lane_change": {"model": "single_track", "speed_m_s": 14.0, "sample_time_s": 0.01,
+                           "roll_comparison": False},
     "tyre_pure_slip": {"loads_n": "4000"},
     "tyre_slope_and_trail": {"loads_n": "4000"},
     "tyre_basic_curves": {"loads_n": "4000"},
@@ -49,6 +51,7 @@ SKIP = {
                       "study runs",
 }
 
+MIRROR_WHEEL = {"fl": "fr", "fr": "fl", "rl": "rr", "rr": "rl"}
 # the mirror image: scenario -> (parameter, left, right)
 MIRROR = {
     "step_steer": ("steer_direction", "left", "right"),
@@ -161,11 +164,15 @@ def test_the_mirror_manoeuvre_gives_the_mirror_image(name, outputs):
     assert scenarios.get(name).parameter(parameter).default == left_value
     left_document, left, _ = outputs(name)
     right_document, right = run(name, {parameter: right_value})
-    # every time history is even (speed, x) or odd (yaw rate, y, steer) under the mirror
+    # every time history is even (speed, x) or odd (yaw rate, y, steer) under the mirror; a
+    # wheel's (fl, fr, rl, rr) is its mirror wheel's (left and right swap)
     assert list(right.columns) == list(left.columns)
     odd = set()
     for key, values in left.columns.items():
-        a, b = np.asarray(values, dtype=float), np.asarray(right.columns[key], dtype=float)
+        mirror_key = re.sub(r"_(fl|fr|rl|rr)(_|$)", lambda g: "_" + MIRROR_WHEEL[g.group(1)]
+                            + g.group(2), key)
+        a = np.asarray(values, dtype=float)
+        b = np.asarray(right.columns[mirror_key], dtype=float)
         scale = max(float(np.max(np.abs(a))), 1e-9)
         tolerance = 1e-5 * scale + 1e-9
         if np.allclose(b, a, rtol=0, atol=tolerance):

@@ -17,8 +17,9 @@ DEG = 180.0 / math.pi
 
 @pytest.fixture(scope="module")
 def clean_params():
-    """The default car without static camber and resistances: what the closed forms assume."""
-    return vehicle.load("midsize_sedan").replace(
+    """The default car's rigid variant without static camber and resistances: what the closed
+    forms assume."""
+    return vehicle.load("midsize_sedan").rigid().replace(
         static_camber_front_rad=0.0, static_camber_rear_rad=0.0,
         rolling_resistance_coefficient=0.0, drag_area_m2=0.0)
 
@@ -77,9 +78,11 @@ def test_solver_agrees_with_a_slow_steer_ramp_simulation():
     curve = solver.constant_speed(speed)
     ay_grid = np.linspace(1.0, 5.5, 19)
     steer_at = {}
+    # the ramp ends 5 % beyond the steer of the grid's top (2.8 deg for the rigid car)
+    steer_end = 1.05 * float(np.interp(ay_grid[-1], curve["lateral_acceleration_m_s2"],
+                                       curve["steer_angle_rad"]))
     for rate_deg_s in (0.2, 0.4):
-        result = ss.ramp_simulation(model, solver, speed, math.radians(2.8),
-                                    math.radians(rate_deg_s))
+        result = ss.ramp_simulation(model, solver, speed, steer_end, math.radians(rate_deg_s))
         ay = np.asarray(result.outputs["lateral_acceleration_m_s2"])
         steer = np.asarray(result.outputs["steer_angle_rad"])
         rising = ay > 0.5
@@ -130,3 +133,84 @@ def test_steady_state_of_a_right_turn_mirrors_the_left():
                 "slip_angle_rear_rad"):
         assert right.outputs[key] == pytest.approx(-left.outputs[key], rel=1e-7)
     assert right.steer_angle_rad == pytest.approx(-left.steer_angle_rad, rel=1e-7)
+
+
+def test_the_understeer_budget_sums_to_the_linear_gradient_and_shows_a_tyre_variant():
+    metrics = run("steady_state_cornering", {"ramp_check": False})
+    terms = {k: v for k, v in metrics.items() if k.startswith("understeer_budget.")}
+    assert len(terms) == 9                         # Bundorf's eight terms and other
+    total = metrics["linear_understeer_gradient_deg_per_g"]
+    assert sum(terms.values()) == pytest.approx(total, rel=1e-12)
+    # the fitted gradients (0 - 2 m/s^2) approach the derivative at a_y = 0
+    assert metrics["constant_speed_understeer_gradient_deg_per_g"] == pytest.approx(total,
+                                                                                   rel=0.02)
+    assert metrics["understeer_gradient_deg_per_g"] == pytest.approx(total, rel=0.02)
+    # the sedan reads like a production car (issue 12: 2 - 4.5 deg/g, 18 - 28 m/s)
+    assert 2.0 < metrics["understeer_gradient_deg_per_g"] < 4.5
+    assert 18.0 < metrics["characteristic_speed_m_s"] < 28.0
+    assert metrics["steering_wheel_angle_gradient_deg_per_g"] == pytest.approx(
+        15.0 * metrics["understeer_gradient_deg_per_g"], rel=1e-12)
+    assert 4.0 < metrics["roll_gradient_deg_per_g"] < 5.0
+    # a softer tyre: more tyre compliance, the same roll steer (a chassis property)
+    variant = {k[len("tyre_variant."):]: v for k, v in metrics.items()
+               if k.startswith("tyre_variant.")}
+    assert variant["understeer_budget.tyre_cornering_compliance_deg_per_g"] > 1.1 * terms[
+        "understeer_budget.tyre_cornering_compliance_deg_per_g"]
+    assert variant["understeer_budget.roll_steer_deg_per_g"] == pytest.approx(
+        terms["understeer_budget.roll_steer_deg_per_g"], rel=1e-6)
+
+
+def test_chassis_rigid_is_the_planar_rigid_body():
+    """--set chassis=rigid: p.rigid() and one tyre pair per axle (the models before issue 12),
+    evaluated by the same code as then."""
+    metrics = run("steady_state_cornering", {"ramp_check": False, "model": "single_track",
+                                             "chassis": "rigid", "budget_tyre_variant": "none"})
+    p = vehicle.load("midsize_sedan").rigid()
+    model = vehicle.single_track(p, lateral_load_transfer=False)
+    assert model.tyre_pairs
+    curve = SteadyStateSolver(model).constant_radius(100.0)
+    understeer, sideslip = ss.gradients(curve, p.wheelbase_m, p.gravity_m_s2, 2.0)
+    assert metrics["understeer_gradient_deg_per_g"] == understeer
+    assert metrics["sideslip_gradient_deg_per_g"] == sideslip
+    assert metrics["max_lateral_acceleration_m_s2"] == curve["lateral_acceleration_m_s2"].max()
+    assert metrics["roll_gradient_deg_per_g"] == 0.0
+    for term in ("roll_steer", "roll_camber", "lateral_force_compliance_steer",
+                 "aligning_torque_compliance_steer", "steering_compliance",
+                 "lateral_load_transfer"):
+        assert metrics[f"understeer_budget.{term}_deg_per_g"] == 0.0, term
+    assert metrics["road_wheel_understeer_gradient_deg_per_g"] == pytest.approx(understeer,
+                                                                                rel=1e-12)
+    assert not any(k.startswith("tyre_variant.") for k in metrics)
+
+
+def test_the_single_track_limit_moves_towards_the_two_tracks():
+    """Two tyres per axle at Fz/2 -+ dFz (the default) instead of one pair at Fz/2: the
+    bicycle's a_y,max falls from 9 % above the two-track's to about half of that (the rest is
+    the two-track's own geometry: the steered wheels' side forces at the track offsets)."""
+    p = vehicle.load("midsize_sedan")
+    limits = {}
+    for key, model in (("two_track", vehicle.two_track(p)),
+                       ("single_track", vehicle.single_track(p)),
+                       ("pair", vehicle.single_track(p.rigid(), lateral_load_transfer=False)),
+                       ("two_track_rigid", vehicle.two_track(p.rigid()))):
+        curve = SteadyStateSolver(model).constant_radius(100.0, start_m_s2=5.0,
+                                                         lateral_acceleration_step_m_s2=0.5)
+        limits[key] = curve["lateral_acceleration_m_s2"].max()
+    assert limits["pair"] > 1.08 * limits["two_track_rigid"]
+    assert limits["two_track"] < limits["single_track"] < 1.06 * limits["two_track"]
+
+
+def test_roll_dynamic_step_steer_settles_at_the_quasi_static_gain():
+    settings = {"model": "single_track", "duration": 3.0, "steady_window": 0.5,
+                "sample_time": 0.01}
+    quasi = run("step_steer", settings)
+    dynamic = run("step_steer", {**settings, "roll": "dynamic"})
+    assert dynamic["yaw_rate_gain_1_per_s"] == pytest.approx(quasi["yaw_rate_gain_1_per_s"],
+                                                             rel=2e-3)
+    assert dynamic["roll_angle_steady_state_deg"] == pytest.approx(
+        quasi["roll_angle_steady_state_deg"], rel=2e-3)
+    assert quasi["yaw_rate_gain_per_steering_wheel_angle_1_per_s"] == pytest.approx(
+        quasi["yaw_rate_gain_1_per_s"] / 15.0, rel=1e-12)
+    assert quasi["road_wheel_angle_steady_state_deg"] < quasi["steer_angle_deg"]
+    with pytest.raises(scenarios.ScenarioError, match="chassis=compliant"):
+        run("step_steer", {**settings, "roll": "dynamic", "chassis": "rigid"})

@@ -11,7 +11,9 @@ def sedan():
 
 @pytest.fixture(scope="session")
 def sedan_no_camber(sedan):
-    return sedan.replace(static_camber_front_rad=0.0, static_camber_rear_rad=0.0)
+    """The sedan's rigid variant (no kinematics, compliance or toe; rigid in roll and steering)
+    without static camber: the car of the rigid-body closed forms."""
+    return sedan.rigid().replace(static_camber_front_rad=0.0, static_camber_rear_rad=0.0)
 
 
 def step_steer(model, force, steer=0.03, at=0.5):

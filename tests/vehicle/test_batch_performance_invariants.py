@@ -25,12 +25,15 @@ def test_half_angle_cos_sin_equals_cos_and_sin():
     assert cos_sin(0.3, backend.MATH) == (math.cos(0.3), math.sin(0.3))
 
 
-@pytest.fixture(scope="module")
-def manoeuvre(sedan):
-    m = vehicle.two_track(sedan)
+@pytest.fixture(scope="module", params=["rigid", "compliant"])
+def manoeuvre(request, sedan):
+    p = sedan.rigid() if request.param == "rigid" else sedan
+    m = vehicle.two_track(p)
     x0, u0 = m.straight_running(25.0)
     controller = step_steer(m, m.longitudinal_command(u0), 0.03, 0.5)
-    reference = vehicle.simulate(m, x0, T_END, controller, rtol=1e-10, atol=1e-10,
+    # the reference: tight tolerances and the quasi-static loops converged (8 steps)
+    tight = vehicle.two_track(p, load_transfer_iterations=8)
+    reference = vehicle.simulate(tight, x0, T_END, controller, rtol=1e-10, atol=1e-10,
                                  t_eval=[0.0, T_END])
     assert reference.success
     return m, x0, controller, reference.final_state()
@@ -50,7 +53,13 @@ def test_warm_start_is_second_order_and_close_to_the_cold_start(manoeuvre):
             assert batch.success
             errors[warm, dt] = _relative_error(batch.final_state[:, 0], final)
     assert errors[True, 0.0025] < 1e-4
-    assert 3.0 < errors[True, 0.005] / errors[True, 0.0025] < 5.0
+    if m.params.is_rigid:
+        assert 3.0 < errors[True, 0.005] / errors[True, 0.0025] < 5.0
+    else:
+        # with a compliant chassis the one warm iteration per stage leaves a lag of the loops
+        # (about 1/50 of a stage's change, first order in dt) beside the step's second-order
+        # error: smaller than the cold loop's own residual, which does not fall with dt
+        assert errors[True, 0.0025] < errors[False, 0.0025]
     # the warm-started loads add little to the step's own error (what they add is mostly the
     # cold loop's own residual: two steps from the guess leave about 1e-4 m/s^2)
     assert errors[True, 0.005] < 1.5 * errors[False, 0.005]
@@ -97,4 +106,5 @@ def test_rhs_is_pure_after_warm_started_runs(manoeuvre):
     # and the cold batch_stage is the rhs
     f, entries, loads = m.batch_stage(X0, np.repeat(u[:, None], 3, axis=1))
     np.testing.assert_array_equal(f[:, 0], m.rhs(X0, np.repeat(u[:, None], 3, axis=1))[:, 0])
-    assert entries is None and len(loads) == 4
+    # the warm start: the loads, and with a compliant chassis the accelerations and the steer
+    assert entries is None and len(loads) == (4 if m.params.is_rigid else 10)

@@ -15,6 +15,12 @@ def model(sedan):
     return vehicle.two_track(sedan)
 
 
+@pytest.fixture(scope="module")
+def rigid_model(sedan):
+    """The rigid car: no static toe, so that its wheels' static camber forces cancel exactly."""
+    return vehicle.two_track(sedan.rigid())
+
+
 def _no_creep(result, seconds=1.0):
     """Position change over the last `seconds` of a result that should be at rest, m."""
     t = result.t
@@ -23,7 +29,8 @@ def _no_creep(result, seconds=1.0):
 
 
 @pytest.mark.parametrize("force, locked", [(-30000.0, True), (-6000.0, False)])
-def test_braking_to_standstill(model, force, locked):
+def test_braking_to_standstill(rigid_model, force, locked):
+    model = rigid_model
     x0, _ = model.straight_running(20.0)
     u = model.control(0.0, force)
     result = vehicle.simulate(model, x0, 7.0, lambda t, x: u, rtol=1e-6, atol=1e-6)
@@ -40,6 +47,29 @@ def test_braking_to_standstill(model, force, locked):
     distance = result.states["x_m"][-1]
     decel = min(-force, 1.1 * model.params.mass_kg * vehicle.GRAVITY_M_S2) / model.params.mass_kg
     assert 0.9 * 20.0 ** 2 / (2 * decel) < distance < 2.2 * 20.0 ** 2 / (2 * decel)
+
+
+def test_toe_with_camber_creeps_against_held_brakes_as_the_regularised_friction_allows(model):
+    """With static toe the wheels' static camber forces (equal and opposite, +-F_gamma) are
+    turned by +-toe: a net longitudinal force 2 F_gamma sin(toe) per axle even at rest (the
+    steady-state tyre's camber force does not fade at standstill). The regularised brake
+    (vehicle.two_track) holds it with a creep of order omega_b F R^2 / (sum of brake torques)
+    (the tyres' low-speed slip adds to it): micrometres per second, steady."""
+    p = model.params
+    x0, _ = model.straight_running(20.0)
+    u = model.control(0.0, -6000.0)
+    result = vehicle.simulate(model, x0, 7.0, lambda t, x: u, rtol=1e-6, atol=1e-6)
+    assert result.success
+    o = model.outputs(result.final_state(), u)
+    push = sum(o[f"tyre_force_x_{c}_n"] * np.cos(o[f"wheel_steer_angle_{c}_rad"])
+               - o[f"tyre_force_y_{c}_n"] * np.sin(o[f"wheel_steer_angle_{c}_rad"])
+               for c in CORNERS) - o["tyre_force_x_front_n"] - o["tyre_force_x_rear_n"]
+    assert 0.1 < abs(push) < 2.0                           # N: the toe'd camber forces
+    brake = sum(u[model.input_index(f"brake_torque_{c}_n_m")] for c in CORNERS)
+    creep = model.brake_hold_speed_rad_s * abs(push) * p.wheel_radius_m ** 2 / brake
+    final = abs(result.states["vx_m_s"][-1])
+    assert 0.5 * creep < final < 2.0 * creep and final < 1e-5
+    assert np.ptp(result.states["vx_m_s"][result.t > 6.0]) < 0.01 * final   # steady
 
 
 def test_standstill_with_brakes_held_against_drive(model):

@@ -104,3 +104,66 @@ def test_replace_validates_and_with_tyres_takes_names_paths_and_objects(sedan):
         sedan.with_tyres(front=42)
     with pytest.raises(Exception):
         sedan.mass_kg = 3.0        # frozen
+
+
+# ------------------------------------------------------------------ chassis and steering
+
+@pytest.mark.parametrize("name", ["midsize_sedan", "suv"])
+def test_every_chassis_and_steering_value_has_a_source(name):
+    p = vehicle.load(name)
+    keys = {k for k, _ in p.sources}
+    for path in parameters.quantity_names():
+        if path.startswith(("chassis.", "steering.")):
+            assert path in keys, f"{name}: no source for {path}"
+    assert not p.is_rigid and p.rigid().is_rigid
+    assert p.roll_stiffness_front_fraction == p.chassis.roll_stiffness_front_fraction == 0.6
+
+
+def test_a_file_without_chassis_tables_is_rigid_and_the_old_roll_key_is_accepted(tmp_path):
+    text = (DATA / "midsize_sedan.toml").read_text()
+    head, sources = text.split("\n[sources]\n")
+    head = head[:head.index("\n# Chassis between the tyres")] + "\n"
+    lines = [line for line in sources.splitlines() if not line.startswith(('"chassis.',
+                                                                           '"steering.'))]
+    path = tmp_path / "old.toml"
+    path.write_text(head + "roll_stiffness_front_fraction = 0.55\n[sources]\n"
+                    + "\n".join(lines) + "\n")
+    p = vehicle.load(path)
+    assert p.is_rigid and p.roll_stiffness_front_fraction == 0.55
+    assert p.steering.ratio == 1.0 and "rigid" in p.source_of("chassis")
+    # with a [chassis] table the old key is an error naming the new place
+    path.write_text(text.replace("[chassis]\n", "[chassis]\n", 1).replace(
+        "mass_kg = 1450.0", "mass_kg = 1450.0\nroll_stiffness_front_fraction = 0.55"))
+    with pytest.raises(vehicle.VehicleError, match=r"chassis\.roll_stiffness_front_fraction"):
+        vehicle.load(path)
+
+
+@pytest.mark.parametrize("old, new, words", [
+    ("roll_steer_deg_per_deg = 0.10", "roll_steer_deg_per_deg = 3.0",
+     ["chassis.front", "roll_steer_deg_per_deg", "3.0", "deg/deg"]),
+    ("roll_stiffness_n_m_per_rad = 93640.0", "roll_stiffness_n_m_per_rad = 5000.0",
+     ["roll_stiffness_n_m_per_rad", "5000", "N m/rad"]),
+    ("ratio = 15.0", "ratio = 0.5", ["steering", "ratio", "0.5"]),
+    ("static_toe_rad = 0.00087", "static_toe = 0.00087", ["unknown key", "static_toe"]),
+])
+def test_bad_chassis_values_name_the_table_key_and_range(tmp_path, old, new, words):
+    path = _write(tmp_path, {old: new})
+    with pytest.raises(vehicle.VehicleError) as info:
+        vehicle.load(path)
+    for word in words:
+        assert word in str(info.value), str(info.value)
+
+
+def test_chassis_coefficients_are_replaced_by_their_paths(sedan):
+    p = sedan.replace(**{"chassis.front.roll_steer_deg_per_deg": 0.2, "steering.ratio": 16.0,
+                         "chassis.roll_stiffness_n_m_per_rad": 1.2e5,
+                         "roll_stiffness_front_fraction": 0.5})
+    assert p.chassis.front.roll_steer_deg_per_deg == 0.2
+    assert p.chassis.rear == sedan.chassis.rear and p.steering.ratio == 16.0
+    assert p.chassis.roll_stiffness_n_m_per_rad == 1.2e5 and p.roll_stiffness_front_fraction == 0.5
+    with pytest.raises(vehicle.VehicleError, match="unknown parameter 'chassis.front.toe'"):
+        sedan.replace(**{"chassis.front.toe": 0.0})
+    with pytest.raises(vehicle.VehicleError, match="roll_stiffness_n_m_per_rad"):
+        sedan.replace(**{"chassis.roll_stiffness_n_m_per_rad": 100.0})   # below m g h'
+    assert set(parameters.quantity_names()) >= {"mass_kg", "chassis.rear.static_toe_rad",
+                                                "steering.stiffness_n_m_per_rad"}

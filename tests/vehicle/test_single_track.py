@@ -66,8 +66,11 @@ def test_linear_step_response_settles_to_the_closed_form(sedan_no_camber):
 @pytest.mark.parametrize("aligning_torque", [True, False])
 def test_nonlinear_tends_to_linear_at_small_steer(sedan, aligning_torque):
     """The difference vanishes like steer^2. Resistances off: the drive force that holds the
-    speed would otherwise lower the front side force (eq. 27, B(1 - beta Fx)) by about 0.5 %."""
-    p = sedan.replace(drag_area_m2=0.0, rolling_resistance_coefficient=0.0)
+    speed would otherwise lower the front side force (eq. 27, B(1 - beta Fx)) by about 0.5 %.
+    The rigid car: with static toe the tyres run off zero slip, where their slope differs from
+    the linear model's zero-slip stiffness by about 1e-3 (at first order; vehicle.
+    understeer_budget.of_model takes the slopes where the tyres run)."""
+    p = sedan.rigid().replace(drag_area_m2=0.0, rolling_resistance_coefficient=0.0)
     linear = vehicle.single_track(p, linear=True, aligning_torque=aligning_torque)
     nonlinear = vehicle.single_track(p, aligning_torque=aligning_torque)
     for steer in (0.002, 0.0005):

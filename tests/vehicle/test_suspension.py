@@ -17,6 +17,7 @@ import pytest
 import vehicle
 from vehicle import steering as st
 from vehicle import suspension as sus
+from vehicle import understeer_budget as ub
 
 D = math.pi / 180.0
 G_N = vehicle.GRAVITY_M_S2
@@ -183,7 +184,7 @@ def numeric_understeer_gradient(p, chassis, steering=None, front=TYRE_F, rear=TY
 
 
 def budget(p, chassis, steering=None, front=TYRE_F, rear=TYRE_R, aligning_torque=True):
-    return sus.linear_understeer_budget(p, chassis, front, rear, steering,
+    return ub.linear_understeer_budget(p, chassis, front, rear, steering,
                                         aligning_torque=aligning_torque)
 
 
@@ -268,7 +269,7 @@ def test_steering_compliance_is_what_a_rigid_steering_removes(sedan):
     rigid = numeric_understeer_gradient(sedan, chassis, FULL_STEERING.rigid())
     b = budget(sedan, chassis, FULL_STEERING)
     assert full - rigid == pytest.approx(b.steering_compliance_deg_per_g, rel=1e-7)
-    assert b.road_wheel_understeer_gradient_deg_per_g == pytest.approx(rigid, rel=1e-9)
+    assert b.rigid_steering_understeer_gradient_deg_per_g == pytest.approx(rigid, rel=1e-9)
 
 
 def _tyre(t, **changes):
@@ -371,14 +372,15 @@ def _without_load_sensitivity(p):
 @pytest.mark.parametrize("name", ["midsize_sedan", "suv"])
 @pytest.mark.parametrize("aligning_torque", [True, False])
 def test_rigid_closed_form_matches_the_nonlinear_single_track(name, aligning_torque):
-    """The nonlinear single-track (one tyre pair per axle, no lateral load transfer, no
-    longitudinal force: drag and rolling resistance off) at small a_y, central differences of
+    """The nonlinear single-track (rigid car, one tyre pair per axle, no lateral load transfer,
+    no longitudinal force: drag and rolling resistance off) at small a_y, central differences of
     vehicle.steady_state, against the closed form without load-transfer effects."""
-    p = vehicle.load(name).replace(drag_area_m2=0.0, rolling_resistance_coefficient=0.0)
+    p = vehicle.load(name).rigid().replace(drag_area_m2=0.0, rolling_resistance_coefficient=0.0)
     front, rear = _without_load_sensitivity(p)
     closed = budget(p, sus.rigid(p.roll_stiffness_front_fraction), None, front, rear,
                     aligning_torque)
-    model = vehicle.single_track(p, aligning_torque=aligning_torque)
+    model = vehicle.single_track(p, aligning_torque=aligning_torque,
+                                 lateral_load_transfer=False)
     speed, a = 20.0, 0.05
     steer = [vehicle.steady_state.solve(model, speed, "lateral_acceleration", s * a,
                                         held_speed="forward").steer_angle_rad for s in (1, -1)]
@@ -388,11 +390,11 @@ def test_rigid_closed_form_matches_the_nonlinear_single_track(name, aligning_tor
 
 @pytest.mark.parametrize("name", ["midsize_sedan", "suv"])
 def test_rigid_closed_form_with_track_preload_matches_the_two_track(name):
-    """The two-track (rigid chassis, static camber mirrored, lateral load transfer) at small a_y:
+    """The two-track (rigid car, static camber mirrored, lateral load transfer) at small a_y:
     the closed form's lateral-load-transfer term (static camber force's load sensitivity) plus
     the two-track's own first-order term, the static camber forces turned by the front steer at
     the track offsets (in the wheel-level solution: track_preload=True)."""
-    p = vehicle.load(name).replace(drag_area_m2=0.0, rolling_resistance_coefficient=0.0)
+    p = vehicle.load(name).rigid().replace(drag_area_m2=0.0, rolling_resistance_coefficient=0.0)
     front, rear = sus.axle_tyre_stiffnesses(p)
     chassis = sus.rigid(p.roll_stiffness_front_fraction)
     speed, a = 20.0, 0.05
@@ -674,7 +676,7 @@ def proposed_budget(name):
     chassis = sus.Chassis.from_dict(chassis_table, name)
     steering = st.Steering.from_dict(steering_table, name)
     sus.check(p, chassis)
-    return p, chassis, sus.linear_understeer_budget(p, chassis, steering=steering)
+    return p, chassis, ub.linear_understeer_budget(p, chassis, steering=steering)
 
 
 def test_proposed_sedan_reads_like_a_production_car():
@@ -715,5 +717,5 @@ def test_tyre_linearisation_on_symbolic_and_batch_tyres(sedan):
         numeric.cornering_stiffness_n_per_rad, rel=1e-12)
     rear = sus.tyre_stiffnesses(sedan.tyre_rear, sedan.static_wheel_loads_n[1],
                                 sedan.static_camber_rear_rad)
-    k = sus.linear_understeer_budget(sedan, sus.rigid(0.6), stiff, rear)
+    k = ub.linear_understeer_budget(sedan, sus.rigid(0.6), stiff, rear)
     assert np.all(np.diff(k.understeer_gradient_deg_per_g) < 0.0)   # stiffer front: less K

@@ -6,13 +6,15 @@ import numpy as np
 import pytest
 
 import vehicle
+from vehicle import suspension
 from tests.vehicle.conftest import step_steer
 
 
 @pytest.fixture(scope="module")
 def equal_sides(sedan):
-    """Parallel steer, no camber, no resistances: the two-track's sides equal the bicycle's axle."""
-    return sedan.replace(ackermann_factor=0.0, static_camber_front_rad=0.0,
+    """Parallel steer, no camber, no resistances, a rigid chassis: the two-track's sides equal
+    the bicycle's axle."""
+    return sedan.rigid().replace(ackermann_factor=0.0, static_camber_front_rad=0.0,
                          static_camber_rear_rad=0.0, drag_area_m2=0.0,
                          rolling_resistance_coefficient=0.0)
 
@@ -105,28 +107,37 @@ def test_coasting_only_decelerates(sedan):
     assert np.all(np.diff(energy) < 0)
 
 
-def test_load_transfer_is_quasi_static_and_converges(sedan):
-    """Sum of loads = m g, moments balance (h m a = transfers x lever arms), and the fixed point
-    of the loads and accelerations is approached superlinearly with the iterations."""
+@pytest.mark.parametrize("chassis", ["rigid", "compliant"])
+def test_load_transfer_is_quasi_static_and_converges(sedan, chassis):
+    """Sum of loads = m g, moments balance (h m a = transfers x lever arms; with a body that
+    rolls, plus the weight's moment m g h' phi of the CG moved out by h' phi), and the fixed
+    point of the loads, accelerations and compliance steer is approached superlinearly with the
+    iterations."""
+    p = sedan.rigid() if chassis == "rigid" else sedan
+    steer = 0.04 if chassis == "rigid" else 0.055     # a_y above 5 m/s^2
     residuals = []
     for iterations in (1, 2, 3, 4):
-        m = vehicle.two_track(sedan, load_transfer_iterations=iterations)
-        x, u = m.steady_cornering(25.0, 0.04)
+        m = vehicle.two_track(p, load_transfer_iterations=iterations)
+        x, u = m.steady_cornering(25.0, steer)
         o = m.outputs(x, u)
         residuals.append(o["load_transfer_residual_m_s2"])
     loads = [o[f"wheel_load_{c}_n"] for c in ("fl", "fr", "rl", "rr")]
-    assert sum(loads) == pytest.approx(sedan.mass_kg * sedan.gravity_m_s2, rel=1e-12)
+    assert sum(loads) == pytest.approx(p.mass_kg * p.gravity_m_s2, rel=1e-12)
     ay = o["lateral_acceleration_m_s2"]
     ax = o["longitudinal_acceleration_m_s2"]
     assert ay > 5.0
-    roll_moment = ((loads[1] - loads[0]) * sedan.track_front_m
-                   + (loads[3] - loads[2]) * sedan.track_rear_m) / 2
-    assert roll_moment == pytest.approx(sedan.mass_kg * ay * sedan.cg_height_m, rel=1e-4)
-    pitch_moment = (loads[0] + loads[1] - sum(sedan.static_axle_loads_n[:1])) * \
-        sedan.wheelbase_m
-    assert pitch_moment == pytest.approx(-sedan.mass_kg * ax * sedan.cg_height_m, abs=1.0)
+    roll_moment = ((loads[1] - loads[0]) * p.track_front_m
+                   + (loads[3] - loads[2]) * p.track_rear_m) / 2
+    weight = p.mass_kg * p.gravity_m_s2 * suspension.roll_lever_arm_m(p) * o[
+        "roll_angle_rad"]
+    assert (o["roll_angle_rad"] == 0.0) == (chassis == "rigid")
+    assert roll_moment == pytest.approx(p.mass_kg * ay * p.cg_height_m + weight, rel=1e-4)
+    pitch_moment = (loads[0] + loads[1] - sum(p.static_axle_loads_n[:1])) * p.wheelbase_m
+    assert pitch_moment == pytest.approx(-p.mass_kg * ax * p.cg_height_m, abs=1.0)
     assert residuals[0] < 0.1 and residuals[3] < 1e-4
     assert residuals[1] < residuals[0] / 10 and residuals[2] < residuals[1] / 10
+    if chassis == "compliant":
+        assert o["compliance_steer_residual_rad"] < 1e-7
 
 
 def test_control_distributes_drive_and_brake(sedan):
@@ -188,7 +199,7 @@ def test_steer_beyond_the_limit_is_rejected(sedan):
 def test_suv_understeers_more_and_loads_its_outer_front_wheel(sedan):
     suv = vehicle.load("suv")
     m = vehicle.two_track(suv)
-    x, u = m.steady_cornering(20.0, 0.05)
+    x, u = m.steady_cornering(20.0, 0.07)
     o = m.outputs(x, u)
     assert o["lateral_acceleration_m_s2"] > 4.0
     assert o["wheel_load_fr_n"] > 1.5 * o["wheel_load_fl_n"]

@@ -61,7 +61,10 @@ def run(model, integrator, x0, u, duration=DURATION_S):
                                       atol=1e-10, output_dt=0.05)
         else:
             grid = np.linspace(0.0, duration, 21)
-            result = vehicle.simulate_casadi(model, x0, grid, u_grid=u[:, k], solver=method)
+            # (tolerances below the default: the mirrored runs pivot the Newton matrices in
+            # another order, so they agree to the integrator's global error, not to rounding)
+            result = vehicle.simulate_casadi(model, x0, grid, u_grid=u[:, k], solver=method,
+                                             rtol=1e-12, atol=1e-12)
         assert result.success, result.message
         runs.append(result.state_array())
         outputs = outputs or result.outputs

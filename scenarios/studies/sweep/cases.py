@@ -23,6 +23,7 @@ from scenarios.studies.sweep.spec import SweepSpec, load_parameters, one_line
 __all__ = ["evaluate_chunk", "evaluator", "grouped", "base_parameters", "case_groups",
            "vehicle_changes", "registered_scenario_group", "step_steer_group", "step_steer_cases",
            "steady_state_cases", "straight_running", "steer_for_lateral_acceleration",
+           "batch_backend",
            "DEFAULT_TIME_STEP_S", "OUTPUT_INTERVAL_S"]
 
 DEFAULT_TIME_STEP_S = 0.005   # the step steer's batch step (benchmarks/bench_sweep.py: accuracy)
@@ -242,10 +243,18 @@ def step_steer_group(p, front, rear, part, spec):
 
     save_every = max(int(round(OUTPUT_INTERVAL_S / dt)), 1)
     # warm-started load transfer (vehicle.simulate_batch): 2 instead of 3 tyre evaluations per
-    # wheel and stage, same accuracy against solve_ivp, results independent of the batch size
+    # wheel and stage, same accuracy against solve_ivp, results independent of the batch size;
+    # the spec's backend ("auto": compiled C where a compiler is found, vehicle.compiled)
     result = vehicle.simulate_batch(model, x0, s["duration_s"], dt, controller,
-                                    save_every=save_every, warm_start_loads=True)
+                                    save_every=save_every, warm_start_loads=True,
+                                    backend=batch_backend(spec))
     return _step_steer_metrics(result, steer, ok, reason, t0 + 0.5 * ramp)
+
+
+def batch_backend(spec: SweepSpec) -> str:
+    """The spec's integration backend for batch scenarios: ``spec.backend`` ("auto", "numpy"
+    or "compiled", vehicle.simulate_batch), "auto" when the spec has none."""
+    return getattr(spec, "backend", None) or "auto"
 
 
 def _step_steer_metrics(result, steer, ok, reason, reference_time_s: float) -> dict:
