@@ -487,6 +487,7 @@ def load_transfer_solve(k_x, k_y, c_x, c_y, static, coeff_x, coeff_y, mass, forc
 
 
 SECANT_LOAD_WIDTH_N = 10.0   # below this load change the secant slope blends into F/Fz
+SECANT_DEVIATION_LIMIT = 0.5  # a compliant chassis: |secant - F/Fz| below this (N/N)
 
 
 def solve_wheel_loads(evaluate, static, coeff_x, coeff_y, mass, force_x, force_y, iterations,
@@ -509,10 +510,12 @@ def solve_wheel_loads(evaluate, static, coeff_x, coeff_y, mass, force_x, force_y
     :class:`CornerChassis`): the step's linear model is then F_i = c_i + k_i Fz_i + j_i a_y, the
     secant taken on F_i - j_i a_y.
 
-    acceleration_limit [m/s^2] (optional): each step's accelerations pass :func:`soft_clamp`
-    (identity below the limit, at most limit + width beyond it): a safeguard for the loops of a
-    compliant chassis far from the fixed point (a tyre past its peak can make a secant step
-    overshoot wildly); the fixed point of a car whose tyres reach about 1 g is unchanged.
+    acceleration_limit [m/s^2] (optional, given for a compliant chassis): the safeguards of a
+    loop whose forces also change with the steer between evaluations (a tyre past its peak
+    can make a secant step overshoot wildly): each secant slope stays within
+    SECANT_DEVIATION_LIMIT of F_i/Fz_i, and each step's accelerations pass :func:`soft_clamp`
+    (identity below the limit, at most limit + width beyond it); the fixed point of a car whose
+    tyres reach about 1 g is unchanged.
     """
     n = len(static)
     sensitivity = lateral_sensitivity
@@ -542,6 +545,11 @@ def solve_wheel_loads(evaluate, static, coeff_x, coeff_y, mass, force_x, force_y
                 weight = 1.0 / (dz * dz + eps2)
                 kx = ((body_x[i] - previous[1][i]) * dz + g_x * eps2) * weight
                 ky = ((body_y[i] - previous[2][i]) * dz + g_y * eps2) * weight
+                if acceleration_limit is not None:      # a compliant chassis's safeguard
+                    kx = g_x + soft_clamp(kx - g_x, SECANT_DEVIATION_LIMIT,
+                                          0.25 * SECANT_DEVIATION_LIMIT, bk)
+                    ky = g_y + soft_clamp(ky - g_y, SECANT_DEVIATION_LIMIT,
+                                          0.25 * SECANT_DEVIATION_LIMIT, bk)
             k_x.append(kx)
             k_y.append(ky)
             c_x.append(body_x[i] - kx * loads[i])
