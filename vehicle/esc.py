@@ -6,9 +6,11 @@ Written once with the backend namespace ``bk`` (math, numpy, CasADi); no branch 
   2000-01-1633, the same structure): the linear single-track's steady yaw rate with the car's
   own understeer gradient K [rad per m/s^2],
 
-      r_lin = V delta / (L + K V^2),      K = m/L (b/C_af - a/C_ar)
+      r_lin = V delta / (L + K V^2)
 
-  (C_af, C_ar the axle cornering stiffnesses of ``vehicle.single_track(p, linear=True)``), limited
+  (delta the steer input, the steering-wheel angle over the ratio; K the car's as built, the
+  closed form of the linear single-track with its chassis and aligning torque,
+  :func:`understeer_gradient`: on a rigid chassis without camber m/L (b/C_af - a/C_ar)), limited
   by the friction bound |r_ref| <= c_mu mu g / V (c_mu = ``reference_saturation_factor``, 1 by
   default; Rajamani's 0.85 leaves room for the sideslip rate) with a hard clamp (continuous; a
   kink where it binds). V = vx, floored at 1 m/s in the bound.
@@ -90,13 +92,16 @@ class EscParameters:
 
 
 def understeer_gradient(vehicle_params) -> float:
-    """K = m/L (b/C_af - a/C_ar) [s^2/m] of the linear single-track of this car."""
-    from vehicle.single_track import single_track
+    """K [s^2/m = rad per m/s^2] of the car as built: the closed form of the linear single-track
+    with its chassis (kinematics, compliance, steering wind-up) and its tyres' aligning torque,
+    on the steering-wheel basis (vehicle.understeer_budget.linear_understeer_budget; the
+    sedan: 2.71 deg/g, its two-track model's own 2.74 deg/g at 22 m/s). An ESC is calibrated to
+    the car's measured steady-state response, so its reference uses the car's K, not the tyres'
+    alone (0.81 deg/g for the sedan; m/L (b/C_f - a/C_r) on a rigid chassis without camber)."""
+    from vehicle import understeer_budget
     p = vehicle_params
-    linear = single_track(p, linear=True)
-    c_f = float(linear.cornering_stiffness_front_n_per_rad)
-    c_r = float(linear.cornering_stiffness_rear_n_per_rad)
-    return p.mass_kg / p.wheelbase_m * (p.cg_to_rear_axle_m / c_f - p.cg_to_front_axle_m / c_r)
+    budget = understeer_budget.linear_understeer_budget(p, p.chassis, steering=p.steering)
+    return float(budget.understeer_gradient_deg_per_g) * math.pi / 180.0 / p.gravity_m_s2
 
 
 def esc_parameters(vehicle_params, **changes) -> EscParameters:

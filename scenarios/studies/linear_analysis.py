@@ -35,6 +35,16 @@ K < 0) is unstable above the critical speed
 
 (The form sqrt(-L^2 C_f C_r / (m (a C_f - b C_r))) seen in texts uses the SAE sign convention,
 C < 0.)
+
+**With the car's chassis** (issue 12: roll steer, roll camber, compliance steer, steering
+wind-up; the scenario's default, ``--set chassis=rigid`` for the planar rigid body above) the
+polynomial is no longer the two-line form, but the steady-state yaw gain is still
+(u/L)/(1 + K u^2/L) with K the chassis' understeer gradient, so det A = 0 at u^2 = -L/K:
+:func:`closed_form_critical_speed_of` takes K from the closed form of the linear single-track
+with that chassis (vehicle.understeer_budget.linear_understeer_budget) and equals the critical
+speed of the linearised linear single-track to 1e-6 (tests/scenarios/test_linear_analysis.py).
+The sedan's chassis adds about 1.9 deg/g of understeer, so the oversteering variant scales the
+rear cornering stiffness by 0.45 (0.6 oversteers only the rigid car).
 """
 
 from __future__ import annotations
@@ -45,8 +55,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from scenarios.errors import ScenarioError
-from scenarios.registry import MODEL, Parameter, ScenarioResult, scenario
-from scenarios.studies.factors import model_with_factors
+from scenarios.registry import CHASSIS, MODEL, Parameter, ScenarioResult, scenario
+from scenarios.studies.factors import model_with_factors, with_factors
 
 LATERAL_STATES = ("vy_m_s", "yaw_rate_rad_s")
 OUTPUTS = ("yaw_rate_rad_s", "lateral_acceleration_m_s2")
@@ -200,6 +210,27 @@ def closed_form_critical_speed(p, cf, cr) -> float:
     return (a + b) * math.sqrt(cf * cr / (p.mass_kg * excess))
 
 
+def closed_form_understeer_gradient(p, factors=None) -> float:
+    """K [rad per m/s^2] of the linear single-track of p (its chassis: kinematics, compliance,
+    steering; the tyres with the factors, no aligning torque as in the linear model) from the
+    closed form of vehicle.understeer_budget.linear_understeer_budget, on the steering-wheel
+    basis (the model's steer input is the steering-wheel angle over the ratio). For a rigid
+    chassis it is m (b C_r - a C_f)/(L C_f C_r)."""
+    from vehicle import suspension as sus, understeer_budget as ub
+    pv = with_factors(p, factors)
+    budget = ub.linear_understeer_budget(pv, pv.chassis, *sus.axle_tyre_stiffnesses(pv),
+                                         steering=pv.steering, aligning_torque=False)
+    return float(budget.understeer_gradient_deg_per_g) * math.pi / 180.0 / pv.gravity_m_s2
+
+
+def closed_form_critical_speed_of(p, factors=None) -> float:
+    """v_crit = sqrt(-L/K) [m/s] with K of :func:`closed_form_understeer_gradient` (the speed at
+    which the steady-state yaw gain (u/L)/(1 + K u^2/L) of the linear model diverges: det A = 0);
+    NaN for an understeering car. Equals :func:`closed_form_critical_speed` for a rigid chassis."""
+    K = closed_form_understeer_gradient(p, factors)
+    return math.sqrt(-p.wheelbase_m / K) if K < 0 else math.nan
+
+
 def bode_data(sys, frequencies_hz):
     """(magnitude [1/s], phase [deg]) of yaw rate per steer angle at the frequencies."""
     w = 2 * np.pi * np.asarray(frequencies_hz, float)
@@ -230,16 +261,20 @@ def _long_table(tables) -> dict:
 @scenario("linear_analysis",
           "linearised handling: lateral modes vs speed and lateral acceleration, yaw-rate Bode, "
           "critical speed of oversteering tyres vs closed form",
-          parameters=(MODEL,
+          parameters=(MODEL, CHASSIS,
                       Parameter("max_speed_m_s", 60.0, "m/s", "highest speed analysed",
                                 low=10.0, high=90.0),
                       Parameter("speed_m_s", 80.0 / 3.6, "m/s",
                                 "speed of the lateral-acceleration analysis", low=5.0, high=80.0),
-                      Parameter("oversteer_rear_cornering_stiffness", 0.6, "-",
-                                "rear cornering-stiffness factor of the oversteering tyres",
+                      Parameter("oversteer_rear_cornering_stiffness", 0.45, "-",
+                                "rear cornering-stiffness factor of the oversteering tyres "
+                                "(0.45: the sedan's compliant chassis adds about 1.9 deg/g of "
+                                "understeer, so the tyres alone must oversteer strongly)",
                                 low=0.2, high=1.0)))
 def linear_analysis_scenario(setup, parameters):
     p = setup.parameters()
+    if parameters.chassis == "rigid":
+        p = p.rigid()
     r = _analyse(p, parameters)
     fig = _figure(r, p, parameters)
     at = int(np.argmin(np.abs(r.speeds - 80 / 3.6)))
@@ -303,7 +338,7 @@ def _analyse(p, parameters) -> _Analysis:
     v_numeric = critical_speed(p, kind, factors)
     v_linear = critical_speed(p, "single_track", factors, linear=True)
     cf, cr = axle_cornering_stiffness(p, factors)
-    v_closed = closed_form_critical_speed(p, cf, cr)
+    v_closed = closed_form_critical_speed_of(p, factors)
     accelerations = np.linspace(0.5, 7.5, 15)
     by_ay = modes_over_lateral_acceleration(p, kind, parameters.speed_m_s, accelerations)
     return _Analysis(speeds, nominal, factors, oversteer_speeds, oversteer, v_shipped,

@@ -1,4 +1,6 @@
-"""Linear handling analysis against the closed forms of the linear single-track."""
+"""Linear handling analysis against the closed forms of the linear single-track: the textbook
+two-degree-of-freedom forms on the rigid car (``p.rigid()``), and the chassis' understeer
+gradient (vehicle.understeer_budget's closed form) on the car as shipped."""
 
 from __future__ import annotations
 
@@ -11,11 +13,22 @@ vehicle = pytest.importorskip("vehicle")
 
 from scenarios.studies import linear_analysis as la  # noqa: E402
 
-OVERSTEER = {"rear.cornering_stiffness": 0.6}
+OVERSTEER = {"rear.cornering_stiffness": 0.6}          # oversteers the rigid car
+OVERSTEER_COMPLIANT = {"rear.cornering_stiffness": 0.45}  # and the car with its chassis
 
 
 @pytest.fixture(scope="module")
 def sedan():
+    """The rigid planar sedan without static camber: the textbook closed forms hold exactly
+    (with static camber, the single track's lateral load transfer acts at first order through
+    the mirrored camber forces, vehicle.understeer_budget; without it the pair's stiffness is
+    even in the load transfer)."""
+    return vehicle.load("midsize_sedan").rigid().replace(static_camber_front_rad=0.0,
+                                                         static_camber_rear_rad=0.0)
+
+
+@pytest.fixture(scope="module")
+def compliant_sedan():
     return vehicle.load("midsize_sedan")
 
 
@@ -53,6 +66,27 @@ def a_cf_exceeds_b_cr(p, cf, cr):
     return p.cg_to_front_axle_m * cf > (p.wheelbase_m - p.cg_to_front_axle_m) * cr
 
 
+def test_compliant_critical_speed_is_sqrt_minus_L_over_the_chassis_understeer_gradient(
+        compliant_sedan, sedan):
+    """With kinematics and compliance the linear model's det A still vanishes where the
+    steady-state yaw gain diverges, u^2 = -L/K, K the closed form of the budget; the chassis
+    understeers, so the 0.6 variant that oversteers the rigid car at 33 m/s is stable with it up
+    to far above road speeds."""
+    p = compliant_sedan
+    closed = la.closed_form_critical_speed_of(p, OVERSTEER_COMPLIANT)
+    numeric = la.critical_speed(p, "single_track", OVERSTEER_COMPLIANT, linear=True)
+    assert numeric == pytest.approx(closed, rel=1e-6)
+    assert 20.0 < closed < 40.0
+    # the 0.6 variant is all but neutral with the chassis: its boundary lies far above 80 m/s
+    assert la.closed_form_critical_speed_of(p, OVERSTEER) > 150.0
+    assert math.isnan(la.critical_speed(p, "single_track", OVERSTEER, linear=True))
+    # the rigid car: the budget's K is the textbook m (b C_r - a C_f)/(L C_f C_r)
+    cf, cr = la.axle_cornering_stiffness(sedan, OVERSTEER)
+    # (the budget's stiffnesses are central differences, step 1e-4 rad: O(h^2) ~ 1e-8)
+    assert la.closed_form_critical_speed_of(sedan, OVERSTEER) == pytest.approx(
+        la.closed_form_critical_speed(sedan, cf, cr), rel=1e-7)
+
+
 def test_nonlinear_models_lose_stability_near_the_linear_critical_speed(sedan):
     """Like-for-like (the linear single-track against its closed form) is asserted to 1e-9 in
     test_critical_speed_equals_the_closed_form. The full nonlinear models differ from the linear
@@ -70,27 +104,32 @@ def test_nonlinear_models_lose_stability_near_the_linear_critical_speed(sedan):
 
 
 def test_scenario_reports_the_shipped_car_and_the_variant_separately():
-    """The shipped car understeers (K > 0): no critical speed of its own; the 1987 closed form
+    """The shipped car understeers (K > 0): no critical speed of its own; the closed form
     of the oversteering variant is reported under the variant's name, to 1e-3 of the
-    closed form recomputed here from the axle stiffnesses (like-for-like: linear single-track)."""
+    closed form recomputed here from the axle stiffnesses (like-for-like: linear single-track,
+    on the rigid chassis, where it is the textbook form)."""
     import scenarios
     document, result = scenarios.run("linear_analysis", scenarios.Setup(),
-                                     {"model": "single_track", "max_speed_m_s": 20.0})
+                                     {"model": "single_track", "max_speed_m_s": 20.0,
+                                      "chassis": "rigid",
+                                      "oversteer_rear_cornering_stiffness": 0.6})
     import matplotlib.pyplot as plt
     plt.close(result.figure)
     metrics = document["metrics"]
     assert metrics["critical_speed_m_s"] is None
     assert metrics["oversteer_variant_rear_cornering_stiffness_factor"] == 0.6
-    p = scenarios.Setup().parameters()
-    cf, cr = la.axle_cornering_stiffness(p, OVERSTEER)
-    K = p.mass_kg * (p.cg_to_rear_axle_m * cr - p.cg_to_front_axle_m * cf) / (
-        p.wheelbase_m * cf * cr)
-    assert K < 0
-    closed = math.sqrt(-p.wheelbase_m / K)
+    p = scenarios.Setup().parameters().rigid()
+    closed = la.closed_form_critical_speed_of(p, OVERSTEER)   # K from the budget's closed form
     assert metrics["oversteer_variant_critical_speed_closed_form_m_s"] == pytest.approx(
-        closed, rel=1e-3)
+        closed, rel=1e-12)
     assert metrics["oversteer_variant_critical_speed_linear_single_track_m_s"] == pytest.approx(
-        closed, rel=1e-3)
+        closed, rel=1e-6)
+    # the rigid car's tyres alone oversteer by the textbook K = m (b C_r - a C_f)/(L C_f C_r)
+    flat = p.replace(static_camber_front_rad=0.0, static_camber_rear_rad=0.0)
+    cf, cr = la.axle_cornering_stiffness(flat, OVERSTEER)
+    assert flat.mass_kg * (flat.cg_to_rear_axle_m * cr - flat.cg_to_front_axle_m * cf) < 0
+    # the nonlinear model's boundary lies above the linear one (aligning torque, see above)
+    assert metrics["oversteer_variant_critical_speed_m_s"] > closed
     # the CSV is long format: every row complete, each table's abscissa grid its own
     columns = result.columns
     assert len({len(v) for v in columns.values()}) == 1
@@ -133,3 +172,15 @@ def test_bode_low_frequency_gain_is_the_steady_state_yaw_gain(sedan):
     K = sedan.mass_kg / L * ((L - a) / cf - a / cr)
     assert magnitude[0] == pytest.approx((speed / L) / (1 + K * speed ** 2 / L), rel=1e-6)
     assert abs(phase[0]) < 0.01
+
+
+def test_bode_low_frequency_gain_of_the_compliant_car_uses_its_budget_gradient(compliant_sedan):
+    """The chassis lowers the yaw gain: (u/L)/(1 + K u^2/L) with the budget's K (2.2 deg/g of
+    the linear model) instead of the tyres' 0.8 deg/g."""
+    speed, p = 20.0, compliant_sedan
+    m = la.model_with_factors(p, "single_track", linear=True)
+    x0, u0 = m.straight_running(speed)
+    magnitude, _ = la.bode_data(la.linear_system(m, x0, u0), [1e-4])
+    K, L = la.closed_form_understeer_gradient(p), p.wheelbase_m
+    assert magnitude[0] == pytest.approx((speed / L) / (1 + K * speed ** 2 / L), rel=1e-5)
+    assert K > 2.0 * la.closed_form_understeer_gradient(p.rigid())

@@ -23,15 +23,27 @@ QUANTITIES = ("front.cornering_stiffness", "rear.cornering_stiffness", "front.pe
 
 def test_linear_single_track_metrics_equal_the_closed_forms():
     # without drag and rolling resistance the steady state needs (almost) no drive force, and
-    # K = m/L (b/C_f - a/C_r), r/delta = (V/L)/(1 + K V^2/L) hold to O(delta^2)
-    p = vehicle.load("midsize_sedan").replace(drag_area_m2=0.0,
-                                              rolling_resistance_coefficient=0.0)
+    # r/delta = (V/L)/(1 + K V^2/L) holds to O(delta^2) with K the closed form of the linear
+    # single-track with the car's chassis (vehicle.understeer_budget); on the rigid chassis
+    # without static camber K = m/L (b/C_f - a/C_r)
+    shipped = vehicle.load("midsize_sedan").replace(drag_area_m2=0.0,
+                                                    rolling_resistance_coefficient=0.0)
+    flat = shipped.rigid().replace(static_camber_front_rad=0.0, static_camber_rear_rad=0.0)
+    cf, cr = linear_analysis.axle_cornering_stiffness(flat)
+    L, a = flat.wheelbase_m, flat.cg_to_front_axle_m
+    # (the closed form's tyre stiffnesses are central differences: agreement to ~2e-6)
+    assert linear_analysis.closed_form_understeer_gradient(flat) == pytest.approx(
+        flat.mass_kg / L * ((L - a) / cf - a / cr), rel=1e-5)
+    for p in (shipped, flat):
+        linear_single_track_metrics_equal_the_closed_forms(p)
+
+
+def linear_single_track_metrics_equal_the_closed_forms(p):
     speed = 25.0
     result = sensitivity.sensitivities(p, "single_track_linear", (), speed_m_s=speed,
                                        reference_lateral_acceleration_m_s2=0.2)
-    cf, cr = linear_analysis.axle_cornering_stiffness(p)
-    L, a = p.wheelbase_m, p.cg_to_front_axle_m
-    K = p.mass_kg / L * ((L - a) / cf - a / cr)
+    L = p.wheelbase_m
+    K = linear_analysis.closed_form_understeer_gradient(p)
     assert result.metrics["understeer_gradient_deg_per_g"] == pytest.approx(
         math.degrees(K) * G0, rel=2e-4)
     assert result.metrics["yaw_rate_gain_1_per_s"] == pytest.approx(

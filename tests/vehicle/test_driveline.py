@@ -12,7 +12,7 @@ from vehicle import driveline as vd
 from tyre import backend as bk
 
 SPEED = 20.0
-STEER = 0.04                    # a 4.6 m/s^2 turn at 20 m/s with the open differential
+STEER = 0.04                    # a 3.4 m/s^2 turn at 20 m/s with the open differential
 
 
 @pytest.fixture(scope="module")
@@ -38,16 +38,21 @@ def test_open_differential_splits_torque_equally(model):
     result, controls, command, _ = turning_under_power(model, "open")
     left, right = result.inputs["drive_torque_fl_n_m"], result.inputs["drive_torque_fr_n_m"]
     np.testing.assert_array_equal(left, right)
-    assert np.all(np.abs(front_difference(result.states)[result.t > 1.0]) > 0.9)   # 0.97
+    # the wheels roll at nearly their path speeds, t_f r / R apart (measured 0.86 of it: the
+    # lighter inner wheel slips more under the same torque)
+    late = result.t > 1.0
+    kinematic = model.params.track_front_m * result.states["yaw_rate_rad_s"][late] / \
+        model.params.wheel_radius_m
+    assert np.all(np.abs(front_difference(result.states)[late]) > 0.75 * np.abs(kinematic))
     R = model.params.wheel_radius_m
     np.testing.assert_allclose(left + right, command.longitudinal_force_n * R, rtol=1e-12)
     np.testing.assert_array_equal(result.inputs["drive_torque_rl_n_m"], 0.0)   # front drive
 
 
 def test_locked_differential_enforces_equal_wheel_speeds(model):
-    """The inner and outer front wheels of a 4.6 m/s^2 turn differ by 0.97 rad/s through the
-    open differential; the locked one (c = 5000 N m s/rad) leaves below 5 % of that (measured
-    0.036 rad/s, as the coupling's d/(d + 2c) predicts with d = R^2 C_kappa / V ~ 390)."""
+    """The inner and outer front wheels of a 3.4 m/s^2 turn differ by 0.72 rad/s through the
+    open differential; the locked one (c = 5000 N m s/rad) leaves below 5 % of that (as the
+    coupling's d/(d + 2c) predicts with d = R^2 C_kappa / V ~ 390)."""
     open_run, *_ = turning_under_power(model, "open")
     locked_run, controls, command, x0 = turning_under_power(model, "locked")
     late = locked_run.t > 1.0

@@ -31,19 +31,29 @@ def without_esc(model):
     return vc.chassis(model, brakes="abs", esc=False)
 
 
-def test_reference_is_the_linear_single_track_with_the_cars_understeer_gradient(sedan):
+def test_reference_is_the_linear_single_track_with_the_cars_understeer_gradient(sedan, model):
+    """K is the car's as built (chassis, steering, aligning torque): the closed form of the
+    budget, within 2 % of the two-track model's own steady state; on the rigid flat car the
+    textbook m/L (b/C_f - a/C_r), the linear single-track's steady state exactly."""
+    from vehicle import understeer_budget as ub
     esc = ve.esc_parameters(sedan)
-    linear = vehicle.single_track(sedan, linear=True)
     p = sedan
-    gradient = p.mass_kg / p.wheelbase_m * (
-        p.cg_to_rear_axle_m / linear.cornering_stiffness_front_n_per_rad
-        - p.cg_to_front_axle_m / linear.cornering_stiffness_rear_n_per_rad)
-    assert esc.understeer_gradient_s2_per_m == pytest.approx(gradient)
-    for steer in (0.005, 0.02):
-        x, _ = linear.steady_cornering(SPEED, steer)
-        steady = x[linear.states.yaw_rate_rad_s]
+    budget = ub.linear_understeer_budget(p, p.chassis, steering=p.steering)
+    assert esc.understeer_gradient_s2_per_m == pytest.approx(
+        math.radians(budget.understeer_gradient_deg_per_g) / p.gravity_m_s2, rel=1e-12)
+    for steer in (0.005, 0.01):
+        state = vehicle.steady_state.solve(model, SPEED, "steer", steer)
         assert ve.reference_yaw_rate(SPEED, steer, p, esc, bk.MATH) == pytest.approx(
-            steady, rel=1e-6)
+            state.outputs["yaw_rate_rad_s"], rel=0.02)
+    flat = p.rigid().replace(static_camber_front_rad=0.0, static_camber_rear_rad=0.0)
+    linear = vehicle.single_track(flat, linear=True)
+    esc_flat = ve.esc_parameters(flat)
+    textbook = flat.mass_kg / flat.wheelbase_m * (
+        flat.cg_to_rear_axle_m / linear.cornering_stiffness_front_n_per_rad
+        - flat.cg_to_front_axle_m / linear.cornering_stiffness_rear_n_per_rad)
+    # the aligning torque's share on top (0.81 -> 0.94 deg/g), the chassis' far more
+    assert textbook < esc_flat.understeer_gradient_s2_per_m < 1.3 * textbook
+    assert esc.understeer_gradient_s2_per_m > 2.0 * esc_flat.understeer_gradient_s2_per_m
     bound = esc.friction_coefficient * p.gravity_m_s2 / SPEED
     assert ve.reference_yaw_rate(SPEED, 0.2, p, esc, bk.MATH) == pytest.approx(bound)
     assert ve.reference_yaw_rate(SPEED, -0.2, p, esc, bk.MATH) == pytest.approx(-bound)
@@ -82,9 +92,10 @@ def esc_yaw_moment(model, with_esc, without_esc, x, command):
 def test_yaw_moment_opposes_the_yaw_rate_error_mirror_symmetric(model, with_esc, without_esc,
                                                                 direction, case):
     p = model.params
-    steer = 0.03
+    steer = 0.045                       # steering-wheel angle / ratio (the car understeers)
     esc = with_esc.esc
-    r_ref = ve.reference_yaw_rate(SPEED, steer, p, esc, bk.MATH)      # 0.195 rad/s
+    r_ref = ve.reference_yaw_rate(SPEED, steer, p, esc, bk.MATH)      # 0.197 rad/s
+    assert 0.15 < r_ref < 0.25          # the understeer case keeps yawing the same way
     yaw_rate = r_ref + (0.15 if case == "oversteer" else -0.15)
     moments, torques = [], []
     for sign in (direction, -direction):                            # the mirror image
