@@ -6,14 +6,18 @@
    once (into a temporary cache: the one-off cost), then loading it from the cache (every later
    run, any process).
 2. Batch throughput, two-track step steer (25 m/s, steer spread over [0.01, 0.03] rad) at
-   dt = 8 ms with the warm-started load transfer: vehicle-seconds per wall second of numpy and
-   of the compiled path at M = 10 000 on every core, their ratio, the two paths' difference.
-   Accuracy: the final states (t = 10 s) of sampled cases of an M = 100 compiled run against
-   tight solve_ivp runs (LSODA rtol = atol = 1e-10), componentwise relative.
+   dt = 8 ms with the warm-started load transfer: vehicle-seconds per wall second (and per CPU
+   second: the machine may be shared) of numpy and of the compiled path at M = 10 000 on every
+   core, their ratio, the two paths' difference; the compiled path also at dt = 20 ms, the
+   largest step that keeps the accuracy target. Accuracy: the final states (t = 10 s) of
+   sampled cases of an M = 100 compiled run against tight solve_ivp runs (LSODA rtol = atol =
+   1e-10), componentwise relative.
 3. One vehicle: the 10-s step steer on the compiled path, the inputs known in advance
-   (``input_steps``: every step in one call), against CasADi cvodes over the grid (built), with
-   their final-state errors against a tight CVODES run (1e-12).
-4. Scaling: cost per case and step and memory per case from M = 1 to 100 000 (1 s simulated).
+   (``input_steps``: every step in one call), at dt = 8 ms and at 20 ms (the largest step that
+   keeps the 1e-4 accuracy), against CasADi cvodes over the grid (built), with their
+   final-state errors against a tight CVODES run (1e-12).
+4. Scaling: cost per case and step and memory per case from M = 1 to 100 000 (1 s simulated),
+   compiled and numpy, as a table and a log-log plot (results/benchmark_batch_scaling.png).
 5. Tyre forces with per-point loads: the inline numpy curve, ``t.forces`` (numpy) and the same
    forces compiled by vehicle.compiled.compile_map on 1 and on every core.
 
@@ -27,6 +31,7 @@ import os
 import tempfile
 import time
 import tracemalloc
+from pathlib import Path
 
 import numpy as np
 
@@ -82,101 +87,170 @@ def build():
           f"included; cached = {again.library.cached})")
 
 
+LARGE_DT = 0.02       # the largest step that keeps the 1e-4 accuracy target (measured below)
+
+
 def batch(M=10_000, t_end=2.0):
+    """Throughput of numpy and compiled at dt = 8 ms, and of compiled at 20 ms, M = 10 000;
+    each step's accuracy on M = 100 cases of 10 s against LSODA at 1e-10."""
     m, x0, force = _setup()
     compiled.integrator(m, "ros2", True)                    # built (or loaded) beforehand
     X0 = np.repeat(x0[:, None], M, axis=1)
     _, controller = _batch_inputs(m, force, M)
     rows = {}
-    for backend in ("numpy", "compiled"):
-        start = time.perf_counter()
-        r = vehicle.simulate_batch(m, X0, t_end, DT, controller, save_every=10 ** 9,
+    for backend, dt in (("numpy", DT), ("compiled", DT), ("compiled", LARGE_DT)):
+        start, start_cpu = time.perf_counter(), time.process_time()
+        r = vehicle.simulate_batch(m, X0, t_end, dt, controller, save_every=10 ** 9,
                                    warm_start_loads=True, backend=backend)
         wall = time.perf_counter() - start
-        rows[backend] = (r, wall, M * t_end / wall)
-    difference = _relative(rows["compiled"][0].final_state, rows["numpy"][0].final_state)
-    ratio = rows["compiled"][2] / rows["numpy"][2]
-    print(f"batch two-track step steer, M = {M}, {t_end:g} s simulated, dt = {DT * 1e3:g} ms, "
-          f"warm-started loads, {compiled.default_threads()} threads for compiled:")
-    for backend, (r, wall, rate) in rows.items():
-        print(f"  {backend:9s} {rate:9.0f} vehicle-s per wall s ({wall:.2f} s wall)")
-    print(f"  ratio compiled/numpy {ratio:.1f} (target >= 8: {'met' if ratio >= 8 else 'NOT met'});"
-          f" compiled {rows['compiled'][2] / 10_000:.2f} of the 10 000 target; paths differ by "
-          f"{difference:.1e} rel.")
+        rows[backend, dt] = (r, wall, M * t_end / wall,
+                             M * t_end / (time.process_time() - start_cpu))
+    numpy_rate, compiled_rate = rows["numpy", DT][2], rows["compiled", DT][2]
+    difference = _relative(rows["compiled", DT][0].final_state,
+                           rows["numpy", DT][0].final_state)
+    ratio = compiled_rate / numpy_rate
+    print(f"batch two-track step steer, M = {M}, {t_end:g} s simulated, warm-started loads, "
+          f"{compiled.default_threads()} threads for compiled:")
+    for (backend, dt), (r, wall, rate, cpu) in rows.items():
+        print(f"  {backend:9s} dt = {dt * 1e3:4g} ms {rate:9.0f} vehicle-s per wall s "
+              f"({wall:6.2f} s wall; {cpu:6.0f} per CPU s of this process, all its threads)")
+    fastest = rows["compiled", LARGE_DT][2]
+    print(f"  ratio compiled/numpy at 8 ms {ratio:.1f} (target >= 8: "
+          f"{'met' if ratio >= 8 else 'NOT met'}); compiled {compiled_rate / 10_000:.2f} of the "
+          f"10 000 target at 8 ms, {fastest / 10_000:.2f} at {LARGE_DT * 1e3:g} ms; the paths "
+          f"differ by {difference:.1e} rel.")
     # accuracy of the compiled path itself against tight solve_ivp runs (10 s)
     M = 100
     X0 = np.repeat(x0[:, None], M, axis=1)
     steers, controller = _batch_inputs(m, force, M)
-    r = vehicle.simulate_batch(m, X0, 10.0, DT, controller, save_every=10 ** 9,
-                               warm_start_loads=True, backend="compiled")
-    errors = []
+    references = {}
     for k in (0, M // 2, M - 1):
         before, after = m.control(0.0, force), m.control(steers[k], force)
-        ref = vehicle.simulate(m, x0, 10.0, lambda t, x: after if t >= STEP_TIME else before,
-                               rtol=1e-10, atol=1e-10, t_eval=[0.0, 10.0])
-        errors.append(_relative(r.final_state[:, k], ref.final_state()))
-    print(f"  accuracy (M = 100, 10 s): final state of cases 0, 50, 99 within {max(errors):.1e} "
-          f"rel. of LSODA 1e-10 (target 1e-4: {'met' if max(errors) <= 1e-4 else 'NOT met'})")
+        references[k] = vehicle.simulate(
+            m, x0, 10.0, lambda t, x: after if t >= STEP_TIME else before, rtol=1e-10,
+            atol=1e-10, t_eval=[0.0, 10.0]).final_state()
+    for dt in (DT, LARGE_DT):
+        r = vehicle.simulate_batch(m, X0, 10.0, dt, controller, save_every=10 ** 9,
+                                   warm_start_loads=True, backend="compiled")
+        error = max(_relative(r.final_state[:, k], ref) for k, ref in references.items())
+        print(f"  accuracy at dt = {dt * 1e3:g} ms (M = 100, 10 s): final state of cases 0, 50, "
+              f"99 within {error:.1e} rel. of LSODA 1e-10 (target 1e-4: "
+              f"{'met' if error <= 1e-4 else 'NOT met'})")
 
 
-def single(dt=DT, t_end=10.0, repeats=7):
+SINGLE_DT = (DT, LARGE_DT)
+
+
+def single(t_end=10.0, repeats=7):
+    """One two-track, the 10-s step steer, on the compiled path with the inputs known in
+    advance, at dt = 8 ms and 20 ms (ROS2's error grows as dt^2; 20 ms still keeps the final
+    state within the 1e-4 target), against CasADi cvodes over the grid."""
     m, x0, force = _setup()
-    steps = int(round(t_end / dt))
     before, after = m.control(0.0, force), m.control(STEER, force)
-    u_steps = np.array([after if k * dt >= STEP_TIME else before for k in range(steps)])
     grid = np.linspace(0.0, t_end, 1001)
     u_grid = np.array([after if t >= STEP_TIME else before for t in grid]).T
     reference = vehicle.simulate_casadi(m, x0, grid, u_grid=u_grid, rtol=1e-12,
                                         atol=1e-12).final_state()
     one = compiled.integrator(m, "ros2", True, cases=1)      # scalar lanes for one case
-    best = np.inf
-    for _ in range(repeats):
-        start = time.perf_counter()
-        r = vehicle.simulate_batch(m, x0, t_end, dt, None, input_steps=u_steps,
-                                   save_every=int(round(0.01 / dt)) or 1,
-                                   warm_start_loads=True, backend="compiled")
-        best = min(best, time.perf_counter() - start)
-    error = _relative(r.final_state[:, 0], reference)
+    print(f"one two-track, {t_end:g}-s step steer (best of {repeats}; {one.width} lane, "
+          f"build {one.build_time_s:.2f} s, 0 when cached):")
+    for dt in SINGLE_DT:
+        steps = int(round(t_end / dt))
+        u_steps = np.array([after if k * dt >= STEP_TIME else before for k in range(steps)])
+        best = best_cpu = np.inf
+        for _ in range(repeats):
+            start, start_cpu = time.perf_counter(), time.process_time()
+            r = vehicle.simulate_batch(m, x0, t_end, dt, None, input_steps=u_steps,
+                                       save_every=max(int(round(0.01 / dt)), 1),
+                                       warm_start_loads=True, backend="compiled")
+            best = min(best, time.perf_counter() - start)
+            best_cpu = min(best_cpu, time.process_time() - start_cpu)
+        error = _relative(r.final_state[:, 0], reference)
+        print(f"  compiled ROS2 dt = {dt * 1e3:4g} ms, inputs in advance: {best * 1e3:7.2f} ms "
+              f"wall {t_end / best:6.0f}x real time (CPU {t_end / best_cpu:.0f}x; target >= "
+              f"3000: {'met' if t_end / best >= 3000 else 'NOT met'}); final-state error "
+              f"{error:.1e} rel. (target 1e-4: {'met' if error <= 1e-4 else 'NOT met'})")
     vehicle.simulate_casadi(m, x0, grid, u_grid=u_grid, rtol=1e-6, atol=1e-6)   # builds
     cvodes = np.inf
     for _ in range(3):
         start = time.perf_counter()
         c = vehicle.simulate_casadi(m, x0, grid, u_grid=u_grid, rtol=1e-6, atol=1e-6)
         cvodes = min(cvodes, time.perf_counter() - start)
-    print(f"one two-track, {t_end:g}-s step steer (best of {repeats}; {one.width} lane, "
-          f"build {one.build_time_s:.2f} s, 0 when cached):")
-    print(f"  compiled ROS2 dt = {dt * 1e3:g} ms, inputs in advance: {best * 1e3:7.2f} ms wall "
-          f"{t_end / best:8.0f}x real time (target >= 3000: "
-          f"{'met' if t_end / best >= 3000 else 'NOT met'}); final-state error {error:.1e} rel.")
-    print(f"  CasADi cvodes rtol 1e-6 (built):       {cvodes * 1e3:7.2f} ms wall "
-          f"{t_end / cvodes:8.0f}x real time; final-state error "
-          f"{_relative(c.final_state(), reference):.1e} rel.; compiled/cvodes speed "
-          f"{cvodes / best:.1f}x")
+    print(f"  CasADi cvodes rtol 1e-6 (built):        {cvodes * 1e3:7.2f} ms wall "
+          f"{t_end / cvodes:6.0f}x real time; final-state error "
+          f"{_relative(c.final_state(), reference):.1e} rel.")
 
 
-def scaling(sizes=(1, 10, 100, 1000, 10_000, 100_000), t_end=1.0):
+SCALING_PLOT = Path(__file__).resolve().parents[1] / "results" / "benchmark_batch_scaling.png"
+MEMORY_T_END = 0.2
+
+
+def scaling(sizes=(1, 10, 100, 1000, 10_000, 100_000), numpy_max=10_000, t_end=1.0,
+            plot=SCALING_PLOT):
+    """Cost against the work: wall time, time per case and step, throughput and peak memory
+    per case (tracemalloc: the arrays this process allocates) from M = 1 to 100 000 vehicles,
+    compiled and numpy (numpy up to numpy_max), printed and drawn log-log into ``plot``."""
     m, x0, force = _setup()
     integrator = compiled.integrator(m, "ros2", True)
     compiled.integrator(m, "ros2", True, cases=1)          # M = 1 runs on scalar lanes
     steps = int(round(t_end / DT))
+    memory_steps = int(round(MEMORY_T_END / DT))
     before, after = m.control(0.0, force), m.control(STEER, force)
     u_steps = np.array([after if k * DT >= 0.2 else before for k in range(steps)])
-    print(f"scaling, compiled two-track ({integrator.width} lanes, "
-          f"{compiled.default_threads()} threads), {t_end:g} s at dt = {DT * 1e3:g} ms, shared "
-          f"inputs, states kept every 10 ms:")
-    print(f"  {'M':>7s} {'wall [s]':>9s} {'us per case-step':>17s} {'vehicle-s / s':>14s} "
-          f"{'bytes per case':>15s}")
-    for M in sizes:
-        X0 = np.repeat(x0[:, None], M, axis=1)
-        tracemalloc.start()
-        start = time.perf_counter()
-        vehicle.simulate_batch(m, X0, t_end, DT, None, input_steps=u_steps, save_every=1,
-                               warm_start_loads=True, backend="compiled")
-        wall = time.perf_counter() - start
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-        print(f"  {M:7d} {wall:9.4f} {wall / (M * steps) * 1e6:17.3f} {M * t_end / wall:14.0f} "
-              f"{peak / M:15.0f}")
+    print(f"scaling, two-track {t_end:g} s at dt = {DT * 1e3:g} ms, shared inputs, states kept "
+          f"every step (compiled: {integrator.width} lanes, {compiled.default_threads()} "
+          f"threads; memory: peak of a {MEMORY_T_END:g}-s run, tracemalloc):")
+    print(f"  {'backend':9s} {'M':>7s} {'wall [s]':>9s} {'us per case-step':>17s} "
+          f"{'vehicle-s / s':>14s} {'per CPU s':>10s} {'bytes per case':>15s}")
+    rows = {"compiled": [], "numpy": []}
+    for backend, largest in (("compiled", max(sizes)), ("numpy", numpy_max)):
+        vehicle.simulate_batch(m, x0[:, None], DT, DT, None, input_steps=u_steps[:1],
+                               warm_start_loads=True, backend=backend)      # first-call costs
+        for M in (M for M in sizes if M <= largest):
+            X0 = np.repeat(x0[:, None], M, axis=1)
+            start, start_cpu = time.perf_counter(), time.process_time()
+            vehicle.simulate_batch(m, X0, t_end, DT, None, input_steps=u_steps, save_every=1,
+                                   warm_start_loads=True, backend=backend)
+            wall, cpu = time.perf_counter() - start, time.process_time() - start_cpu
+            tracemalloc.start()       # apart: tracing slows the numpy path's Python down
+            vehicle.simulate_batch(m, X0, MEMORY_T_END, DT, None, save_every=1,
+                                   input_steps=u_steps[:memory_steps], warm_start_loads=True,
+                                   backend=backend)
+            peak = tracemalloc.get_traced_memory()[1]
+            tracemalloc.stop()
+            rows[backend].append((M, M * t_end / wall, M * t_end / cpu, peak / M))
+            print(f"  {backend:9s} {M:7d} {wall:9.4f} {wall / (M * steps) * 1e6:17.3f} "
+                  f"{M * t_end / wall:14.0f} {M * t_end / cpu:10.0f} {peak / M:15.0f}")
+    if plot is not None:
+        _plot_scaling(rows, plot)
+        print(f"  log-log plot: {plot}")
+
+
+def _plot_scaling(rows, path):
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    fig, (rate_ax, memory_ax) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for backend, marker, colour in (("compiled", "o", "C0"), ("numpy", "s", "C1")):
+        M, rate, cpu_rate, memory = np.array(rows[backend]).T
+        rate_ax.loglog(M, rate, marker + "-", color=colour, label=f"{backend}, per wall s")
+        rate_ax.loglog(M, cpu_rate, marker + ":", color=colour, mfc="none",
+                       label=f"{backend}, per CPU s of all its threads")
+        memory_ax.loglog(M, memory, marker + "-", color=colour, label=backend)
+    rate_ax.axhline(10_000, color="grey", lw=1, ls=":", label="issue 17 target (M = 10 000)")
+    rate_ax.set(xlabel="vehicles in the batch M [-]", ylabel="vehicle-seconds per second",
+                title=f"throughput, two-track ROS2 dt = {DT * 1e3:g} ms")
+    memory_ax.set(xlabel="vehicles in the batch M [-]", ylabel="peak bytes per case",
+                  title=f"memory, {MEMORY_T_END:g} s of histories kept every step")
+    for ax in (rate_ax, memory_ax):
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"Batch scaling on {os.cpu_count()} cores (load average "
+                 f"{os.getloadavg()[0]:.1f}; benchmarks/bench_compiled.py)")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def forces(points=1_000_000, repeats=7):

@@ -1,20 +1,35 @@
 """VD-OCP-1 at N = 150 (shared/bench/VD-OCP-1.md): NLP construction time, solve time (median of
-3 cold solves from the benchmark's initial guess), iterations, T against the reported value.
-
-Target (issue 6): solved in under 1 s on this machine, T within 0.05 % of 6.1239 s. Three
-configurations, all the same NLP:
+3 cold solves from the benchmark's initial guess; wall and CPU), iterations, T against the
+reported value, and the same NLP condensed (issue 17), all measured in this one run:
   * ipopt, bounds as constraints  — the reference set-up of section 5 (Opti passes bounds in g);
   * ipopt, simple bounds          — the project default: bounds passed as variable bounds
                                     (CasADi's detect_simple_bounds), a smaller KKT system;
-  * fatrop                        — the stage-wise interior-point solver (Riccati recursion).
+  * fatrop                        — the stage-wise interior-point solver (Riccati recursion) on
+                                    the same lifted NLP (stages nx 7, nu 20: the 18 collocation
+                                    states count as controls);
+  * ipopt, condensed collocation  — the collocation states eliminated per interval by Newton
+                                    (scenarios.ocp.condensed): 8 variables per interval instead
+                                    of 26, exact derivatives by the implicit-function theorem,
+                                    the interval functions compiled to C (cached) — same optimum.
+Printed: each configuration's profile (derivative evaluations vs the solver's own linear algebra,
+from IPOPT/FATROP's statistics), then the ratios condensed/lifted of solve time (wall, CPU) and
+the difference in T and J (the benchmark compares T at the same N and scheme; issue 17 asks 1e-6).
+Also a sweep over mu (one build, NLP parameter) against rebuilding the NLP per value.
 
-Issue 17's target is 0.1 s; each configuration prints a profile of its last solve (derivative
-evaluations against the solver's own linear algebra; FATROP's stage sizes and time per search
-direction) to show what bounds it. Measured: FATROP's stages are nx 7, nu 20 (the 18
-collocation states count as controls), ng 33; about half the time is CasADi's SX evaluation of
-the Hessian and jacobian, the other half the 51 search directions. Compiling the expanded NLP's
-derivatives is no way out: the Hessian's C is 18 MB and gcc -O1 had not finished after 10 min;
-MX with jit took 700 s to build and solved slower (3.0 s).
+Measured (2 cores shared with other jobs; load average 1.7-10, so wall times were 1-3x CPU):
+lifted IPOPT 49 iterations, CPU 0.9-1.1 s; condensed IPOPT 46 iterations, CPU 0.53-0.75 s
+(ratio 0.55-0.68), build 0.1 s from the cache (3 s compiling the first time) against 10 s, T and
+J equal to 6e-7 s (two local solutions of the same NLP within IPOPT's tol 1e-8; FATROP on the
+lifted NLP lands on the condensed one's T to 1e-9). What bounds the condensed solve: of 0.65 s
+CPU, 0.24 s is IPOPT/MUMPS on the 1 206-variable KKT system, 0.10 s the compiled interval
+functions, the rest the Python/numpy side of the callbacks (batched 18 x 18 inverses, reduced
+Hessians). FATROP on the condensed stages (nx 7, nu 2, measured with a CasADi rootfinder
+prototype) spent 1.3 ms per search direction against 8.8 ms lifted, but CasADi's FATROP interface
+takes no user derivative functions (only IPOPT's has grad_f/jac_g/hess_lag), and the
+rootfinder's own derivatives cost 44 ms per Hessian (12 ms jit-compiled, after a 7-min build):
+the C interval functions fed to a stage-wise solver are the way left to 0.1 s.
+Sweeps (mu 0.9 ... 1.0 in steps of 0.005, N = 150): neighbour starts 19-30 iterations against
+44-57 cold, 0.30 s CPU a value against 0.63, T within 2e-6 s of the cold solves.
 """
 
 from __future__ import annotations
@@ -31,16 +46,20 @@ TOLERANCE_T = 5e-4
 REPEATS = 3
 
 
-def _measure(label, options):
-    built = ocp.build(vd_ocp_1.problem(intervals=150), options)
+def _cpu_solve(built, repeats=REPEATS):
+    """Median wall and CPU time of ``repeats`` cold solves, the last result, the wall times."""
     times, cpu, result = [], [], None
-    for _ in range(REPEATS):
+    for _ in range(repeats):
         start, start_cpu = time.perf_counter(), time.process_time()
         result = ocp.solve(built)
         times.append(time.perf_counter() - start)
         cpu.append(time.process_time() - start_cpu)
-    median = statistics.median(times)
-    median_cpu = statistics.median(cpu)
+    return statistics.median(times), statistics.median(cpu), result, times
+
+
+def _measure(label, options):
+    built = ocp.build(vd_ocp_1.problem(intervals=150), options)
+    median, median_cpu, result, times = _cpu_solve(built)
     error = result.manoeuvre_time_s / vd_ocp_1.REFERENCE_TIME_S - 1.0
     print(f"{label:<34} build {built.build_time_s:6.2f} s | solve median {median:6.3f} s "
           f"(min {min(times):.3f}, max {max(times):.3f}; CPU {median_cpu:.3f}) | "
@@ -78,6 +97,73 @@ def _profile(built):
     print(line)
 
 
+
+
+def _condensed_comparison(lifted_options):
+    """Lifted vs condensed in this run: solve time ratios and the agreement of T and J."""
+    lifted = ocp.build(vd_ocp_1.problem(intervals=150), lifted_options)
+    start = time.perf_counter()
+    condensed = ocp.build(vd_ocp_1.problem(intervals=150,
+                                           transcription=ocp.Transcription(condensed=True)))
+    build = time.perf_counter() - start
+    nlp = condensed.condensed.nlp
+    wall_l, cpu_l, rl, _ = _cpu_solve(lifted)
+    wall_c, cpu_c, rc, _ = _cpu_solve(condensed)
+    print(f"{'ipopt, condensed collocation':<34} build {build:6.2f} s (interval functions: "
+          f"{nlp.evaluation}, {'from the cache' if nlp.cached else 'compiled now'} "
+          f"{nlp.build_time_compile_s:.2f} s) | solve median {wall_c:6.3f} s (CPU {cpu_c:.3f}) "
+          f"| {rc.iterations:3d} iterations | T = {rc.manoeuvre_time_s:.9f} s | "
+          f"J = {rc.objective_s:.9f} s | {rc.status} | {rc.n_variables} variables, "
+          f"{rc.n_constraints} constraints")
+    _profile(condensed)
+    print(f"{'':<34} ratio condensed/lifted (ipopt, simple bounds) in this run: wall "
+          f"{wall_c / wall_l:5.2f}, CPU {cpu_c / cpu_l:5.2f} (lifted {wall_l:.3f} s wall, "
+          f"{cpu_l:.3f} s CPU, {rl.iterations} iterations); "
+          f"|T_condensed - T_lifted| = {abs(rc.manoeuvre_time_s - rl.manoeuvre_time_s):.1e} s, "
+          f"|J_condensed - J_lifted| = {abs(rc.objective_s - rl.objective_s):.1e} s "
+          f"(issue 17: 1e-6 {'met' if abs(rc.manoeuvre_time_s - rl.manoeuvre_time_s) < 1e-6 else 'NOT met'}); "
+          f"ratio solve/0.1-s target: {wall_c / 0.1:.1f} wall, {cpu_c / 0.1:.1f} CPU")
+
+
+def _sweep_comparison(values=tuple(0.9 + 0.005 * i for i in range(11)), intervals=150):
+    """A sweep over mu (issue 17, item 4): the condensed NLP built once (mu an NLP parameter),
+    cold starts and neighbour starts, against building and solving the lifted NLP per value
+    (on a subset: it is slow); T of the neighbour starts against the cold ones; the CPU time per
+    value extrapolated to 1 000 variants on 2 cores (two workers, sweep(..., workers=2))."""
+    from scenarios.ocp import studies
+
+    subset = values[::5]
+    start, cpu = time.perf_counter(), time.process_time()
+    rebuilt = [vd_ocp_1.solve(vd_ocp_1.Parameters(friction_coefficient=mu), intervals)
+               for mu in subset]
+    t_rebuilt, c_rebuilt = time.perf_counter() - start, time.process_time() - cpu
+    measured = {}
+    for mode in studies.STARTS:
+        start, cpu = time.perf_counter(), time.process_time()
+        rows = studies.sweep("friction_coefficient", values, intervals, mode)
+        measured[mode] = (rows, time.perf_counter() - start, time.process_time() - cpu)
+    cold, t_cold, c_cold = measured["cold"]
+    warm, t_warm, c_warm = measured["neighbour"]
+    index = {v: i for i, v in enumerate(values)}
+    worst = max(abs(cold[index[mu]]["manoeuvre_time_s"] - b.manoeuvre_time_s)
+                for mu, b in zip(subset, rebuilt))
+    spread = max(abs(w["manoeuvre_time_s"] - c["manoeuvre_time_s"]) for w, c in zip(warm, cold))
+    n = len(values)
+    print(f"sweep over mu = {values[0]:g} ... {values[-1]:g} ({n} values), N = {intervals}: "
+          f"lifted NLP built and solved per value {c_rebuilt / len(subset):.2f} s CPU "
+          f"({t_rebuilt / len(subset):.2f} s wall) a value; condensed built once: cold starts "
+          f"{c_cold / n:.2f} s CPU ({t_cold / n:.2f} wall) a value, ratio "
+          f"{(c_cold / n) / (c_rebuilt / len(subset)):.2f}, max |T - T_rebuilt| = {worst:.1e} s; "
+          f"neighbour starts {c_warm / n:.2f} s CPU ({t_warm / n:.2f} wall) a value, ratio "
+          f"{(c_warm / n) / (c_rebuilt / len(subset)):.2f}, iterations median "
+          f"{statistics.median(r['solver_iteration_count'] for r in warm):.0f} vs cold "
+          f"{statistics.median(r['solver_iteration_count'] for r in cold):.0f}, "
+          f"max |T_neighbour - T_cold| = {spread:.1e} s (local minima; issue 17 asks 1e-6)")
+    print(f"{'':<34} 1 000 variants on 2 cores (workers=2), from the CPU time per value: cold "
+          f"{1000 * c_cold / n / 2 / 60:.1f} min, neighbour {1000 * c_warm / n / 2 / 60:.1f} min "
+          f"(target 3 min)")
+
+
 def main():
     print(f"VD-OCP-1, N = 150, collocation Legendre d = 3, tol 1e-8; target solve < "
           f"{TARGET_SOLVE_S} s, T within {TOLERANCE_T * 100:.2f} % of {vd_ocp_1.REFERENCE_TIME_S} s; "
@@ -85,6 +171,8 @@ def main():
     _measure("ipopt, bounds as constraints", ocp.SolverOptions(detect_simple_bounds=False))
     _measure("ipopt, simple bounds (default)", ocp.SolverOptions(detect_simple_bounds=True))
     _measure("fatrop", ocp.SolverOptions(solver="fatrop"))
+    _condensed_comparison(ocp.SolverOptions(detect_simple_bounds=True))
+    _sweep_comparison()
 
 
 if __name__ == "__main__":

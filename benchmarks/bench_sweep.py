@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import subprocess
@@ -160,25 +161,20 @@ def backends(model="two_track", cases=10_000):
     wall times, their ratio and the largest difference of the metrics (target issue 17: 10 000
     two-track 5-s step steers in <= 10 s end to end)."""
     from scenarios.studies import sweep
-    from scenarios.studies.sweep import cases as case_functions
     from vehicle import compiled
     spec = sweep.parse_spec(_spec(model, cases, 5.0, cases))
     inputs = dict(sweep.design(spec))
-    original = case_functions.batch_backend
     rows, columns = {}, {}
-    try:
-        for backend in ("compiled", "numpy"):
-            case_functions.batch_backend = lambda spec_, backend=backend: backend
-            if backend == "compiled":          # the one-off build (or the cache) first
-                small = {k: np.asarray(v)[:8] for k, v in inputs.items()}
-                start = time.perf_counter()
-                sweep.evaluate_chunk(spec, 0, small)
-                build = time.perf_counter() - start
+    for backend in ("compiled", "numpy"):
+        spec = dataclasses.replace(spec, backend=backend)     # the spec's sweep.backend
+        if backend == "compiled":          # the one-off build (or the cache) first
+            small = {k: np.asarray(v)[:8] for k, v in inputs.items()}
             start = time.perf_counter()
-            columns[backend] = sweep.evaluate_chunk(spec, 0, inputs)
-            rows[backend] = time.perf_counter() - start
-    finally:
-        case_functions.batch_backend = original
+            sweep.evaluate_chunk(spec, 0, small)
+            build = time.perf_counter() - start
+        start = time.perf_counter()
+        columns[backend] = sweep.evaluate_chunk(spec, 0, inputs)
+        rows[backend] = time.perf_counter() - start
     keys = [k for k in columns["numpy"] if k not in ("status", "reason")]
     difference = max(float(np.nanmax(np.abs(columns["compiled"][k] - columns["numpy"][k])
                                      / np.maximum(np.abs(columns["numpy"][k]), 1e-9)))

@@ -25,6 +25,7 @@ MODULES = (
     ("tyre.typifying", None),
     ("vehicle", "Vehicle parameters and models, simulation, linearisation"),
     ("vehicle.frames", "Simulation results as pandas / xarray tables"),
+    ("vehicle.plots", "Simulation and batch results drawn into matplotlib axes (ax=)"),
     ("vehicle.steady_state", None),
     ("vehicle.linearize", None),
     ("scenarios", "Scenarios: run a manoeuvre, its metrics, CSV/JSON/PNG"),

@@ -23,6 +23,13 @@ cases' rows one below the other, so ``pandas.read_csv`` and ``groupby`` work on 
 ``result.columns`` keeps the columns as the scenario wrote them. ``result.to_pandas()`` and
 ``document.to_pandas()`` give the same tables as DataFrames (``pip install
 'magic-formula-vd[pandas]'``).
+
+Every run states the model that made it: ``document["model"]`` (and a line at the foot of the
+figure) names the vehicle model, its chassis and the tyres, e.g. "midsize_sedan, two_track,
+compliant chassis, bakker1987 tyres" -- ``ScenarioResult.inputs["model"]`` when the scenario
+states its own, else the first model the run built through :func:`vehicle_model` (all of them in
+``document["models"]`` when there were several), else its ``model`` parameter on the car
+(:func:`model_line`), else, for a tyre scenario, the tyre.
 """
 
 from __future__ import annotations
@@ -36,19 +43,30 @@ import math
 import os
 import re
 import tempfile
+from contextvars import ContextVar
 from glob import escape as glob_escape
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any, Callable
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, Callable, overload
 
 import numpy as np
 
 from scenarios.errors import ScenarioError
 
+if TYPE_CHECKING:
+    import pandas
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from tyre import Tyre
+    from vehicle import Model, VehicleParameters
+
 __all__ = ["Parameter", "Scenario", "ScenarioResult", "RunDocument", "Setup", "scenario", "get",
            "names", "scenarios", "run", "write_outputs", "tidy_columns", "file_mode",
-           "MODEL", "COMBINED_SLIP", "CHASSIS", "ROLL", "ScenarioError", "tyre_from_spec",
+           "MODEL", "COMBINED_SLIP", "CHASSIS", "ROLL", "RELAXATION", "ScenarioError",
+           "tyre_from_spec",
            "vehicle_model", "VEHICLE_MODELS"]
 
 _UNIT_SUFFIXES = ("_m_s2", "_m_s", "_rad_s", "_deg_s", "_deg", "_rad", "_hz", "_s", "_m", "_n",
@@ -118,7 +136,7 @@ class Parameter:
             raise self._error(raw)
         return number
 
-    def parse(self, value):
+    def parse(self, value: Any) -> Any:
         """The typed value of a command-line string (or a Python value); ScenarioError if bad."""
         raw = value
         try:
@@ -144,7 +162,7 @@ class Parameter:
             if self.kind is int:
                 if isinstance(value, float) and not value.is_integer():
                     raise ValueError
-                number = int(str(value).strip()) if isinstance(value, str) else int(value)
+                number: float = int(str(value).strip()) if isinstance(value, str) else int(value)
                 return int(self._check_number(float(number), raw))
             if self.kind is float:
                 number = float(str(value).strip()) if isinstance(value, str) else float(value)
@@ -179,6 +197,14 @@ ROLL_CHOICES = ("quasi_static", "dynamic")
 ROLL = Parameter("roll", "quasi_static", "-",
                  "body roll: quasi-static (the exact limit in steady states) or the roll degree "
                  "of freedom (dynamic)", choices=ROLL_CHOICES)
+RELAXATION_CHOICES = ("on", "off")
+# the transient tyre (vehicle.relaxation): on by default in the transient manoeuvres, where it
+# changes results (a car tyre's relaxation length of 0.3-0.6 m lags its side force by
+# atan(2 pi f sigma / V): 5-10 deg at 1 Hz and 80 km/h), off in the steady ones (no effect)
+RELAXATION = Parameter("relaxation", "on", "-",
+                       "the transient tyre: first-order slip relaxation (lengths from the tyre; "
+                       "on) or forces that follow the slip at once (off)",
+                       choices=RELAXATION_CHOICES)
 
 
 @dataclass
@@ -194,17 +220,34 @@ class ScenarioResult:
     inputs: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
     cases: dict = field(default_factory=dict)
+    draw: Callable[[Axes], Any] | None = field(default=None, repr=False)  # see plot()
 
     def __post_init__(self):
         if not self.cases:  # columns built by a helper may carry their cases (tyre.plots)
             self.cases = dict(getattr(self.columns, "cases", None) or {})
+
+    def plot(self, ax: Axes | None = None) -> Any:
+        """The scenario's standard plot, python-control style. Without ``ax``: its figure (the
+        one NAME.png holds; :func:`run` has closed it in pyplot, so ``figure.savefig`` works and
+        ``plt.show`` does not). With ``ax``: the scenario's main view redrawn into your Axes,
+        returning what ``draw`` returns, where the scenario offers one (``draw=`` callable taking
+        an Axes); the multi-panel figures of the others cannot go into one Axes, which raises
+        ScenarioError -- draw ``columns`` / ``to_pandas()`` yourself there."""
+        if ax is None:
+            if self.figure is None:
+                raise ScenarioError("this scenario result has no figure")
+            return self.figure
+        if self.draw is None:
+            raise ScenarioError("this scenario cannot redraw into ax= (its figure has several "
+                                "panels); use result.figure, or plot result.columns into ax")
+        return self.draw(ax)
 
     def tidy_columns(self) -> dict[str, np.ndarray]:
         """The columns as the CSV has them: long format when the result declares cases
         (:func:`tidy_columns`), else as the scenario wrote them."""
         return tidy_columns(self.columns, self.cases) if self.cases else dict(self.columns)
 
-    def to_pandas(self):
+    def to_pandas(self) -> pandas.DataFrame:
         """The CSV's table as a pandas DataFrame (long format when there are cases; columns of
         unequal length padded with NaN, as the CSV leaves those cells empty)."""
         from vehicle.frames import require
@@ -298,7 +341,7 @@ def tidy_columns(columns: dict, cases: dict) -> dict[str, np.ndarray]:
     for name in quantities:
         parts = []
         for _, block, rows in blocks:
-            array = block.get(name)
+            array = block.get(name)  # type: ignore[assignment]  # None: the block lacks it
             if array is None:
                 parts.append(np.full(rows, np.nan))
             else:
@@ -320,7 +363,7 @@ class RunDocument(dict):
     def metrics(self) -> dict:
         return self["metrics"]
 
-    def to_pandas(self):
+    def to_pandas(self) -> pandas.DataFrame:
         """One row: the scenario, the vehicle and tyres, the parameters and every metric (units
         in the keys) -- ``pandas.concat`` the rows of several runs to compare them."""
         from vehicle.frames import require
@@ -368,8 +411,9 @@ class Scenario:
 _REGISTRY: dict[str, Scenario] = {}
 
 
-def scenario(name: str, description: str, parameters=(), uses_vehicle: bool = True,
-             gallery: bool = True, check: Callable | None = None):
+def scenario(name: str, description: str, parameters: Sequence[Parameter] = (),
+             uses_vehicle: bool = True, gallery: bool = True, check: Callable | None = None,
+             ) -> Callable[[Callable[..., ScenarioResult]], Callable[..., ScenarioResult]]:
     """Decorator: register ``function(setup, parameters) -> ScenarioResult`` under ``name``.
 
     uses_vehicle=False for scenarios on a tyre alone (the JSON then records the tyre only);
@@ -411,7 +455,15 @@ def get(name: str) -> Scenario:
 # --------------------------------------------------------------------------------------------
 # Vehicle and tyre set-up shared by the scenarios
 
-def tyre_from_spec(value):
+@overload
+def tyre_from_spec(value: None) -> None: ...
+
+
+@overload
+def tyre_from_spec(value: Tyre | str | os.PathLike[str]) -> Tyre: ...
+
+
+def tyre_from_spec(value: Tyre | str | os.PathLike[str] | None) -> Tyre | None:
     """A tyre from a shipped name, a file path or a tyre.Tyre (returned as it is); None stays
     None. ``NAME@quantity=factor,...`` is a hypothetical variant (tyre.Tyre.variant), e.g.
     ``bakker1987@cornering_stiffness=1.15``; the tyre names the quantities it supports."""
@@ -428,11 +480,11 @@ def tyre_from_spec(value):
     return loaded.variant(name=text, **factors)
 
 
-def vehicle_model(p, kind: str = "two_track", chassis: str = "compliant",
-                  roll: str = "quasi_static"):
+def vehicle_model(p: VehicleParameters, kind: str = "two_track", chassis: str = "compliant",
+                  roll: str = "quasi_static", relaxation: str = "off") -> Model:
     """The vehicle model ``kind`` (single_track | two_track) on vehicle parameters p, with the
     car's chassis or a rigid one (CHASSIS: ``p.rigid()``, and for the single track one tyre
-    pair per axle) and the roll model (ROLL)."""
+    pair per axle), the roll model (ROLL) and the transient tyre (RELAXATION)."""
     import vehicle
     if kind not in VEHICLE_MODELS:
         raise ScenarioError(f"model = {kind!r} is invalid; expected {'|'.join(VEHICLE_MODELS)}")
@@ -441,7 +493,10 @@ def vehicle_model(p, kind: str = "two_track", chassis: str = "compliant",
                             f"{'|'.join(CHASSIS_CHOICES)}")
     if roll not in ROLL_CHOICES:
         raise ScenarioError(f"roll = {roll!r} is invalid; expected {'|'.join(ROLL_CHOICES)}")
-    options = {}
+    if relaxation not in RELAXATION_CHOICES:
+        raise ScenarioError(f"relaxation = {relaxation!r} is invalid; expected "
+                            f"{'|'.join(RELAXATION_CHOICES)}")
+    options: dict[str, Any] = {"relaxation": relaxation} if relaxation == "on" else {}
     if chassis == "rigid":
         p = p.rigid()
         if kind == "single_track":
@@ -452,9 +507,36 @@ def vehicle_model(p, kind: str = "two_track", chassis: str = "compliant",
                                 "rigid in roll (expected chassis=compliant)")
         options["roll"] = "dynamic"
     try:
-        return getattr(vehicle, kind)(p, **options)
+        built = getattr(vehicle, kind)(p, **options)
     except vehicle.VehicleError as error:
         raise ScenarioError(str(error)) from None
+    models = _BUILT_MODELS.get()
+    if models is not None:      # inside run(): remembered for the run's "model" line
+        line = model_line(p, kind, chassis, roll, relaxation)
+        if line not in models:
+            models.append(line)
+    return built
+
+
+# the model lines of the vehicle models built during one run() (None outside a run)
+_BUILT_MODELS: ContextVar[list[str] | None] = ContextVar("built_models", default=None)
+
+
+def model_line(p: VehicleParameters, kind: str, chassis: str | None = None,
+               roll: str = "quasi_static", relaxation: str = "off") -> str:
+    """One line naming a vehicle model: "midsize_sedan, two_track, compliant chassis, bakker1987
+    tyres" (front / rear when they differ; ", roll DOF", ", relaxation on" when on).
+    ``chassis`` None: the car's own (rigid when ``p.is_rigid``)."""
+    chassis = chassis or ("rigid" if p.is_rigid else "compliant")
+    front, rear = p.tyre_front, p.tyre_rear
+    tyres = (f"{front.name} tyres" if front.name == rear.name
+             else f"{front.name} front / {rear.name} rear tyres")
+    law = getattr(front, "combination", "")
+    if law == "ellipse":
+        tyres += " (friction ellipse)"
+    extra = (", roll DOF" if roll == "dynamic" else "") + (
+        ", relaxation on" if relaxation == "on" else "")
+    return f"{p.name}, {kind}, {chassis} chassis, {tyres}{extra}"
 
 
 @dataclass
@@ -473,12 +555,12 @@ class Setup:
     rear_tyre: Any = None
     _built: Any = field(default=None, init=False, repr=False, compare=False)
 
-    def axle_tyres(self):
+    def axle_tyres(self) -> tuple[Tyre, Tyre]:
         front = self.front_tyre if self.front_tyre is not None else self.tyre
         rear = self.rear_tyre if self.rear_tyre is not None else self.tyre
         return front, rear
 
-    def parameters(self, combination: str = "mf87"):
+    def parameters(self, combination: str = "mf87") -> VehicleParameters:
         """vehicle.VehicleParameters with the chosen tyres, combined by the law ``combination``
         ("mf87": each tyre's own; else tyre.Tyre.with_combination)."""
         import vehicle
@@ -493,13 +575,13 @@ class Setup:
         self._built = p
         return p
 
-    def model(self, kind: str = "two_track", combination: str = "mf87",
-              chassis: str = "compliant", roll: str = "quasi_static"):
+    def model(self, kind: str = "two_track", combination: str = "mf87", chassis: str = "compliant",
+              roll: str = "quasi_static", relaxation: str = "off") -> Model:
         """The vehicle model ``kind`` (single_track | two_track) on :meth:`parameters`, with
-        the chassis and roll model of :func:`vehicle_model`."""
-        return vehicle_model(self.parameters(combination), kind, chassis, roll)
+        the chassis, roll model and transient tyre of :func:`vehicle_model`."""
+        return vehicle_model(self.parameters(combination), kind, chassis, roll, relaxation)
 
-    def tyre_object(self, which: str = "front"):
+    def tyre_object(self, which: str = "front") -> Tyre:
         front, rear = self.axle_tyres()
         chosen = front if which == "front" else rear
         return tyre_from_spec("bakker1987" if chosen is None else chosen)
@@ -606,8 +688,8 @@ def _temporary(out: Path, target: Path) -> tuple[int, Path]:
     return fd, Path(tmp)
 
 
-def write_outputs(out_dir, name: str, document: dict, columns: dict, figure,
-                  cases: dict | None = None) -> list[Path]:
+def write_outputs(out_dir: str | os.PathLike[str], name: str, document: dict, columns: dict,
+                  figure: Figure | None, cases: dict | None = None) -> list[Path]:
     """Write NAME.json, NAME.csv and NAME.png atomically: all three go to temporary files in
     out_dir first and are renamed only when all three are complete. The files get the mode
     open() would give them (0o666 less the umask). With ``cases`` the CSV is long format
@@ -726,7 +808,27 @@ def input_files(setup: "Setup", uses_vehicle: bool = True) -> dict[str, dict]:
     return out
 
 
-def run(name: str, setup: Setup | None = None, settings: dict | None = None, out_dir=None):
+def _run_model_line(entry: Scenario, setup: Setup, parameters: SimpleNamespace,
+                    result: ScenarioResult, built: list[str]) -> str:
+    """The "model" of a run's document (module docstring)."""
+    if isinstance(result.inputs.get("model"), str):
+        return result.inputs["model"]
+    if built:
+        return built[0]
+    if entry.uses_vehicle and setup._built is not None:
+        kind = getattr(parameters, "model", None)
+        if isinstance(kind, str):
+            return model_line(setup._built, kind, getattr(parameters, "chassis", None),
+                              getattr(parameters, "roll", "quasi_static"))
+        return ""
+    if not entry.uses_vehicle:
+        t = setup.tyre_object()
+        return f"tyre {t.name} ({t.template or type(t).__name__})"
+    return ""
+
+
+def run(name: str, setup: Setup | None = None, settings: dict | None = None,
+        out_dir: str | os.PathLike[str] | None = None) -> tuple[RunDocument, ScenarioResult]:
     """Run one scenario; write its outputs into out_dir when given. Returns (document, result)."""
     from scenarios import validation
     entry = get(name)
@@ -735,9 +837,17 @@ def run(name: str, setup: Setup | None = None, settings: dict | None = None, out
     validation.scenario_inputs(entry, setup, parameters)  # every input checked before the
     if out_dir is not None:
         validation.output_directory(out_dir)      # scenario starts, before anything is created
-    result = entry.function(setup, parameters)
+    token = _BUILT_MODELS.set([])
+    try:
+        result = entry.function(setup, parameters)
+        built = _BUILT_MODELS.get() or []
+    finally:
+        _BUILT_MODELS.reset(token)
     if not isinstance(result, ScenarioResult):
         raise ScenarioError(f"scenario {name} returned {type(result).__name__}, not ScenarioResult")
+    model = _run_model_line(entry, setup, parameters, result, built)
+    footer = model + (f" (+{len(built) - 1} more: \"models\" in the JSON)" if len(built) > 1
+                      else "")
     units = {p.name: p.unit for p in entry.parameters}
     document = {
         "scenario": name,
@@ -747,8 +857,13 @@ def run(name: str, setup: Setup | None = None, settings: dict | None = None, out
                       {"tyre": setup.describe()["front_tyre"] or "bakker1987"}),
                    "parameters": vars(parameters), "parameter_units": units, **result.inputs,
                    "files": input_files(setup, entry.uses_vehicle)},
+        "model": model,
+        **({"models": built} if len(built) > 1 else {}),
         "metrics": result.metrics,
     }
+    if result.figure is not None and model:
+        result.figure.text(0.995, 0.003, f"model: {footer}", ha="right", va="bottom",
+                           fontsize=7, color="0.35")
     if result.cases:
         document["csv_format"] = ("long: one row per sample and case; case columns "
                                   + ", ".join(dict.fromkeys(k for v in result.cases.values()

@@ -30,7 +30,8 @@ from scenarios.errors import ScenarioError
 
 __all__ = ["output_directory", "text_file", "scheduler_address", "tyre_variant", "setup",
            "scenario_inputs",
-           "sweep_spec", "clean_stale_temporaries", "DASK_SCHEMES", "RESERVED_VARIANT_NAMES"]
+           "sweep_spec", "tyre_levels", "clean_stale_temporaries", "DASK_SCHEMES",
+           "RESERVED_VARIANT_NAMES"]
 
 # the schemes of distributed.comm.registry (used when Dask is not installed)
 DASK_SCHEMES = ("inproc", "tcp", "tls", "ucx", "ws", "wss")
@@ -265,9 +266,31 @@ def sweep_spec(spec) -> None:
     if ":" in spec.scenario and spec.vehicle == "midsize_sedan" and \
             spec.front_tyre == spec.rear_tyre == "vehicle":
         return   # a custom scenario on the defaults: nothing to resolve
-    load_vehicle(spec.vehicle, spec.front_tyre, spec.rear_tyre, where)
+    params = load_vehicle(spec.vehicle, spec.front_tyre, spec.rear_tyre, where)
+    tyre_levels(spec, params)
     # vehicle.FIELD levels are the cases' own: one the vehicle refuses is a failed case with its
     # reason (the rest of the sweep runs), as sweep.cases.grouped records it
+
+
+def tyre_levels(spec, params) -> None:
+    """Each tyre factor's smallest and largest level, alone, gives a tyre (Tyre.variant refuses
+    a factor that breaks the tyre's laws, e.g. bakker1987 peak = 10: its peak slips beyond
+    lock); ScenarioError naming the parameter, the level and the valid range. Combinations of
+    levels are the cases' own (a failed case with its reason)."""
+    import tyre
+    axles = {"front": (params.tyre_front,), "rear": (params.tyre_rear,),
+             "tyres": (params.tyre_front, params.tyre_rear)}
+    for index, p in enumerate(spec.parameters):
+        for t in axles.get(p.target, ()):
+            if p.quantity not in t.variant_quantities():
+                continue                 # named by the spec's quantity check
+            values = p.levels or (p.low, p.high)
+            for value in (min(values), max(values)):
+                try:
+                    t.variant(**{p.quantity: float(value)})
+                except tyre.TyreError as error:
+                    raise ScenarioError(f"{spec.source}: parameter[{index}] {p.name} = "
+                                        f"{value!r}: {error}") from None
 
 
 def one_line(error: BaseException) -> str:

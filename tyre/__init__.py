@@ -12,6 +12,7 @@ the data file's template key picks its class (:mod:`tyre.registry`).
 from __future__ import annotations
 
 from pathlib import Path
+from os import PathLike
 
 from tyre.errors import TyreError
 from tyre.base import CHARACTERISTICS, Tyre
@@ -33,7 +34,7 @@ def shipped() -> list[str]:
     return sorted(names + [p.stem for p in DATA.glob("*.tir")])
 
 
-def load(name_or_path) -> Tyre:
+def load(name_or_path: str | PathLike[str]) -> Tyre:
     """A shipped tyre by name (``"bakker1987"``) or a data file by path: a TOML coefficient file
     or a .tir property file, read by the class its template key names (:mod:`tyre.registry`)."""
     text = str(name_or_path)
@@ -49,7 +50,7 @@ def load(name_or_path) -> Tyre:
     return registry.read(path)
 
 
-def per_load_fits(name_or_path) -> "per_load.PerLoadFits":
+def per_load_fits(name_or_path: str | PathLike[str]) -> "per_load.PerLoadFits":
     """Per-load fits (the paper's Table 1) by shipped name ("bakker1987_table1") or .toml path."""
     text = str(name_or_path)
     path = Path(text)

@@ -22,7 +22,7 @@ import numpy as np
 try:  # casadi is a declared dependency, but the numeric paths must not need it
     import casadi as _ca
 except ImportError:  # pragma: no cover - exercised only on a broken install
-    _ca = None
+    _ca = None  # type: ignore[assignment]
 
 
 def _math_where(condition, if_true, if_false):

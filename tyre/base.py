@@ -17,11 +17,13 @@ from __future__ import annotations
 
 import abc
 import math
+from typing import Any
 
 import numpy as np
 
 from tyre import backend as _backend
 from tyre.errors import TyreError
+from tyre.typing import ArrayLike, Backend
 
 _HALF_PI = 0.5 * math.pi + 1e-12
 
@@ -52,6 +54,17 @@ def check_numeric(name: str, value, unit: str, low=-math.inf, high=math.inf):
             bad = lo if lo < low else hi
             raise TyreError(f"{name} = {bad!r} {unit} is out of range; expected values in "
                             f"[{low:g}, {high:g}] {unit}")
+
+
+SIDES = ("left", "right")   # the sides of a vehicle a tyre is mounted on (Tyre.mounted_on)
+
+
+def check_side(side) -> str:
+    """"left" or "right" (any case), else TyreError naming the value."""
+    text = side.strip().lower() if isinstance(side, str) else None
+    if text not in SIDES:
+        raise TyreError(f"tyre side = {side!r}; expected 'left' or 'right'")
+    return text
 
 
 def check_factor(key, value):
@@ -163,7 +176,11 @@ class Tyre(abc.ABC):
     ``camber_max_rad`` (and the model's own ``validity`` object). Backends: ``backend()``,
     ``is_batch``, ``batch_size``. Hypothetical tyres: ``variant(**factors)`` on the quantities
     of ``variant_quantities()``; ``with_combination(law)`` on ``combination_laws()``;
-    ``without_offsets()`` (the mirror-symmetric tyre). Coefficients as numbers:
+    ``without_offsets()`` (the mirror-symmetric tyre). Mounting: ``side`` (the side of the car
+    the coefficients were measured for, or None), ``mounted_on(side)`` (the tyre as mounted on
+    "left" or "right": mirrored when measured on the other side), ``mirrored``. Size, where the
+    file gives it: ``unloaded_radius_m``, ``effective_rolling_radius(fz)`` (None otherwise), and
+    ``source``, the file it was read from. Coefficients as numbers:
     ``parameter_names``, ``parameter_vector()``, ``with_parameters(vector)`` (numeric or CasADi
     symbols). ``template`` is the registry key of the data file it was read from.
     """
@@ -172,37 +189,44 @@ class Tyre(abc.ABC):
     template: str = ""                              # the registry key (tyre.registry)
     load_range_n: tuple[float, float] = (0.0, math.inf)
     camber_max_rad: float = math.inf
-    coefficients: object = None                     # the model's typed coefficient set
+    coefficients: Any = None                        # the model's typed coefficient set
+    side: str | None = None     # "left"/"right": the car's side the coefficients stand for
+    mirrored: bool = False      # True: mounted on the other side than measured (mounted_on)
+    unloaded_radius_m: float | None = None          # the free radius, where the data gives one
+    source: str = ""                                # the data file it was read from, if any
 
     # ------------------------------------------------------------------ forces
 
     @abc.abstractmethod
-    def fx0(self, kappa, fz):
+    def fx0(self, kappa: ArrayLike, fz: ArrayLike) -> ArrayLike:
         """Pure-slip longitudinal force [N] at slip ratio kappa, load fz [N], zero camber."""
 
     @abc.abstractmethod
-    def fy0(self, alpha, fz, gamma=0.0):
+    def fy0(self, alpha: ArrayLike, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """Pure-slip side force [N] at slip angle alpha [rad], load fz [N], camber gamma [rad]."""
 
     @abc.abstractmethod
-    def mz0(self, alpha, fz, gamma=0.0):
+    def mz0(self, alpha: ArrayLike, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """Pure-slip aligning torque [N m] at slip angle alpha [rad], load fz [N], camber [rad]."""
 
-    def forces(self, kappa, alpha, fz, gamma=0.0):
+    def forces(self, kappa: ArrayLike, alpha: ArrayLike, fz: ArrayLike,
+               gamma: ArrayLike = 0.0) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
         """Combined slip: (Fx [N], Fy [N], Mz [N m]); equals pure slip when one slip is 0 (at
         zero camber; the model's docstring says what holds with camber)."""
         self._check(kappa=kappa, alpha=alpha, fz=fz, gamma=gamma)
         return self.forces_unchecked(kappa, alpha, fz, gamma)
 
     @abc.abstractmethod
-    def forces_unchecked(self, kappa, alpha, fz, gamma=0.0, bk=None):
+    def forces_unchecked(self, kappa: ArrayLike, alpha: ArrayLike, fz: ArrayLike,
+                         gamma: ArrayLike = 0.0,
+                         bk: Backend | None = None) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
         """:meth:`forces` without the input checks, for inner loops that validated their inputs;
         ``bk`` a namespace of :mod:`tyre.backend` (None: chosen from the inputs and
         coefficients)."""
 
     # ------------------------------------------------------------------ backends
 
-    def backend(self):
+    def backend(self) -> Backend:
         """The backend for numeric inputs: CASADI if a coefficient is symbolic, NUMPY if the
         coefficients are arrays (a batch of tyres), MATH otherwise."""
         return self._coefficient_kind()[0]
@@ -213,7 +237,7 @@ class Tyre(abc.ABC):
         return self.batch_size is not None
 
     @property
-    def batch_size(self):
+    def batch_size(self) -> int | None:
         """M of a batch of tyres (the largest array size among the coefficients), else None."""
         return self._coefficient_kind()[1]
 
@@ -240,9 +264,25 @@ class Tyre(abc.ABC):
         chosen = _backend.select(*values)
         return _backend.NUMPY if own is _backend.NUMPY and chosen is _backend.MATH else chosen
 
+    # ------------------------------------------------------------------ mounting and size
+
+    def mounted_on(self, side: str) -> "Tyre":
+        """The tyre as mounted on the ``side`` ("left" or "right") of a vehicle. A tyre without
+        a measured side (:attr:`side` None, as every 1987 coefficient set) is the same on both
+        sides and returns itself; a .tir tyre measured on the other side is mirrored
+        (:class:`tyre.MF6Tyre`)."""
+        check_side(side)
+        return self
+
+    def effective_rolling_radius(self, fz: ArrayLike) -> ArrayLike | None:
+        """The effective rolling radius [m] at load fz [N] rolling freely, or None when the
+        tyre's data give no radius (the 1987 tables)."""
+        return None
+
     # ------------------------------------------------------------------ at a load
 
-    def slip_ratio_for_force(self, fx_target, fz, bk=None, steps=SLIP_INVERSION_STEPS):
+    def slip_ratio_for_force(self, fx_target: ArrayLike, fz: ArrayLike, bk: Backend | None = None,
+                             steps: int = SLIP_INVERSION_STEPS) -> ArrayLike:
         """The slip ratio kappa [1] at which the tyre's pure longitudinal force (its combined
         model at zero slip angle and camber, through ``forces_unchecked``) is fx_target [N] at
         load fz [N], on the rising branch. Backend-generic (floats, arrays, CasADi).
@@ -374,12 +414,13 @@ class Tyre(abc.ABC):
         return s * z
 
     @abc.abstractmethod
-    def stiffnesses(self, fz, bk=None):
+    def stiffnesses(self, fz: ArrayLike, bk: Backend | None = None) -> tuple[ArrayLike, ArrayLike]:
         """(C_kappa [N per unit slip ratio], C_alpha [N/rad]) at load fz [N], zero slip and
         camber, both >= 0; unchecked and backend-generic (for model jacobians)."""
 
     @abc.abstractmethod
-    def relaxation_lengths(self, fz, bk=None):
+    def relaxation_lengths(self, fz: ArrayLike,
+                           bk: Backend | None = None) -> tuple[ArrayLike, ArrayLike]:
         """(sigma_kappa [m], sigma_alpha [m]): the longitudinal and lateral relaxation lengths at
         load fz [N], zero slip and camber -- the distances the tyre rolls while its slip forces
         follow a step in slip to 1 - 1/e (first-order, the transient tyre of
@@ -387,19 +428,19 @@ class Tyre(abc.ABC):
         unchecked and backend-generic. The model's docstring gives its law and source."""
 
     @abc.abstractmethod
-    def cornering_stiffness(self, fz, gamma=0.0):
+    def cornering_stiffness(self, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """dFy/dalpha [N/rad] at zero slip (the shifted origin with camber), load fz [N]."""
 
     @abc.abstractmethod
-    def longitudinal_stiffness(self, fz):
+    def longitudinal_stiffness(self, fz: ArrayLike) -> ArrayLike:
         """dFx/dkappa [N per unit slip ratio] at zero slip, load fz [N]."""
 
     @abc.abstractmethod
-    def peak_side_force(self, fz, gamma=0.0):
+    def peak_side_force(self, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """Largest pure-slip side force Fy0 [N] at load fz [N]."""
 
     @abc.abstractmethod
-    def peak_longitudinal_force(self, fz):
+    def peak_longitudinal_force(self, fz: ArrayLike) -> ArrayLike:
         """Largest pure-slip |Fx0| [N] at load fz [N]."""
 
     # ------------------------------------------------------------------ hypothetical tyres
@@ -409,7 +450,7 @@ class Tyre(abc.ABC):
         """The names :meth:`variant` takes as factors."""
 
     @abc.abstractmethod
-    def variant(self, name=None, **factors) -> "Tyre":
+    def variant(self, name: str | None = None, **factors: ArrayLike) -> "Tyre":
         """A tyre whose typifying quantities are these factors times this one's (1 = unchanged;
         a float, a numpy array (M,) for a batch of M tyres, or a CasADi symbol). A quantity not
         in :meth:`variant_quantities` raises TyreError naming it."""
@@ -421,7 +462,7 @@ class Tyre(abc.ABC):
         """The laws :meth:`with_combination` takes."""
         return ("native", self.native_combination)
 
-    def with_combination(self, law: str, **options) -> "Tyre":
+    def with_combination(self, law: str, **options: float) -> "Tyre":
         """This tyre's pure-slip curves combined by ``law``; "native" is the model's own
         combined-slip law. A law the model does not offer raises TyreError listing those it does."""
         laws = self.combination_laws()
@@ -465,7 +506,7 @@ class Tyre(abc.ABC):
         """The coefficient values in the order of :attr:`parameter_names`."""
 
     @abc.abstractmethod
-    def with_parameters(self, vector) -> "Tyre":
+    def with_parameters(self, vector: ArrayLike) -> "Tyre":
         """A tyre of the same class whose coefficients are the entries of ``vector`` (in the
         order of :attr:`parameter_names`); numeric, or CasADi SX/MX (then forces are
         expressions in those symbols, and :meth:`backend` is CASADI)."""

@@ -404,6 +404,9 @@ def check(c: MF87Coefficients, where: str = "coefficients") -> None:
     if not c.side_force.C < 2.0:
         raise TyreError(f"{where}: [side_force] C = {c.side_force.C}; expected 1 < C < 2 so that "
                         f"the side force keeps its sign at large slip")
+    reason = peak_slip_reason(c, v.camber_max_rad)   # eq. (19): the peaks before lock, 90 deg
+    if reason:
+        raise TyreError(f"{where}: {reason}")
     cs = c.combined
     for name in ("lateral_carcass_stiffness_n_per_m", "longitudinal_carcass_stiffness_n_per_m",
                  "direction_factor_centre", "direction_factor_exponent"):
@@ -415,3 +418,59 @@ def check(c: MF87Coefficients, where: str = "coefficients") -> None:
     if not cs.longitudinal_force_sensitivity_per_n >= 0:
         raise TyreError(f"{where}: [combined] beta = {cs.longitudinal_force_sensitivity_per_n} "
                         f"1/N; expected >= 0")
+
+
+# a nearly lifted wheel: tyre.mf87 evaluates the laws down to its floor of 1 N
+LIFTED_WHEEL_LOADS_N = (1.0, 10.0)
+
+
+def peak_slip_violation(c: MF87Coefficients, fz, gamma):
+    """Where the peak slips of eq. (19) leave the domain of the combined-slip laws, or None.
+
+    The combined model (tyre.mf87) normalises the slips by those at the peaks of the basic
+    curves: sigma_xm = kappa_m/(1 - kappa_m) needs the brake-force peak before wheel lock,
+    0 < kappa_m < 1, and sigma_ym = tan(alpha_m) the side-force peak before sideways sliding,
+    0 < alpha_m < 90 deg; outside, a peak slip turns negative and the laws give nonsense (a set
+    whose B = BCD/(C D) is ten times too small: Mz ~ 1e302 N m). fz [N], gamma [rad]: numpy
+    arrays that broadcast (fz (K, 1), gamma (1, G)). Returns None or (characteristic, the peak
+    slip in the paper's units (1 or deg), its index in the broadcast shape) of the worst point."""
+    import numpy as np
+    from tyre.magic_formula import peak_argument
+    bk = _backend.NUMPY
+    fz = np.asarray(fz, dtype=float)
+    with np.errstate(all="ignore"):
+        Bx, Cx, _, Ex, _, _ = load_laws(c.brake_force, fz, 0.0, bk)
+        By, Cy, _, Ey, _, _ = load_laws(c.side_force, fz, gamma, bk)
+        kappa_m = peak_argument(Cx, Ex, bk) / Bx
+        alpha_m = peak_argument(Cy, Ey, bk) / By
+    for kind, value, high, unit in (("brake_force", kappa_m, 1.0, 1.0),
+                                    ("side_force", alpha_m, 0.5 * math.pi, 1.0 / DEG)):
+        value = np.atleast_1d(value)
+        bad = ~((value > 0.0) & (value < high))
+        if bad.any():
+            size = np.where(bad, np.nan_to_num(np.abs(value), nan=np.inf), -np.inf)
+            where = np.unravel_index(int(np.argmax(size)), value.shape)
+            return kind, float(value[where] * unit), where
+    return None
+
+
+def peak_slip_reason(c: MF87Coefficients, camber_max_rad=0.0) -> str:
+    """"" or why the peak slips of eq. (19) leave the combined laws' domain somewhere from the
+    lifted-wheel loads (LIFTED_WHEEL_LOADS_N) to the set's maximum load, at zero and the
+    largest camber (:func:`peak_slip_violation`; a numeric scalar set)."""
+    import numpy as np
+    loads = np.concatenate([LIFTED_WHEEL_LOADS_N, np.linspace(100.0, c.validity.load_max_n, 41)])
+    cambers = np.array([0.0, camber_max_rad])
+    found = peak_slip_violation(c, loads[:, None], cambers[None, :])
+    if found is None:
+        return ""
+    kind, value, index = found
+    i, j = (tuple(int(k) for k in index) + (0, 0))[:2]
+    where = f"Fz = {loads[i]:.0f} N" + (f", camber {cambers[j] / DEG:.0f} deg" if cambers[j]
+                                         else "")
+    what = (f"the brake-force peak lies at slip ratio {value:.3g} at {where}, beyond wheel lock"
+            if kind == "brake_force" else
+            f"the side-force peak lies at slip angle {value:.3g} deg at {where}, beyond "
+            f"sideways sliding")
+    return (f"{what}; the combined-slip laws (eq. 19) need the peak slips at 0 < kappa_m < 1 "
+            f"and 0 < alpha_m < 90 deg")

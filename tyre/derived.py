@@ -23,6 +23,7 @@ from tyre import backend as _backend
 from tyre import mf87
 from tyre.coefficients import MF87Coefficients
 from tyre.magic_formula import peak_argument, slope
+from tyre.typing import ArrayLike
 
 # below this |alpha| [rad] the trail is taken as its limit -BCD_Mz/BCD_Fy (relative error ~alpha^2)
 TRAIL_LIMIT_SLIP_ANGLE_RAD = 1e-6
@@ -35,19 +36,19 @@ def _laws(characteristic, fz, gamma=0.0):
 
 # ------------------------------------------------------------------- slip stiffnesses (BCD)
 
-def cornering_stiffness(c: MF87Coefficients, fz, gamma=0.0):
+def cornering_stiffness(c: MF87Coefficients, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
     """B C D of the side force [N/rad]: eq. (7) with the camber reduction of eq. (13)."""
     (B, C, D, *_), _ = _laws(c.side_force, fz, gamma)
     return B * C * D
 
 
-def longitudinal_stiffness(c: MF87Coefficients, fz):
+def longitudinal_stiffness(c: MF87Coefficients, fz: ArrayLike) -> ArrayLike:
     """B C D of the brake force [N per unit slip ratio]: eq. (8)."""
     (B, C, D, *_), _ = _laws(c.brake_force, fz)
     return B * C * D
 
 
-def aligning_stiffness(c: MF87Coefficients, fz, gamma=0.0):
+def aligning_stiffness(c: MF87Coefficients, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
     """B C D of the aligning torque [N m/rad], negative with the paper's signs: eqs. (8), (13)."""
     (B, C, D, *_), _ = _laws(c.aligning_torque, fz, gamma)
     return B * C * D
@@ -55,13 +56,13 @@ def aligning_stiffness(c: MF87Coefficients, fz, gamma=0.0):
 
 # ------------------------------------------------------------------------------- peaks
 
-def peak_slip_angle(c: MF87Coefficients, fz, gamma=0.0):
+def peak_slip_angle(c: MF87Coefficients, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
     """Slip angle [rad] > 0 at the positive peak of Fy0: u/B - Sh, u = B(alpha+Sh) at the peak."""
     (B, C, _, E, Sh, _), bk = _laws(c.side_force, fz, gamma)
     return peak_argument(C, E, bk) / B - Sh
 
 
-def peak_slip_ratio(c: MF87Coefficients, fz):
+def peak_slip_ratio(c: MF87Coefficients, fz: ArrayLike) -> ArrayLike:
     """Braking slip ratio (< 0) at the peak of Fx0 [1].
 
     In driving (the extension of :mod:`tyre.mf87`) the same peak force is reached at
@@ -71,37 +72,38 @@ def peak_slip_ratio(c: MF87Coefficients, fz):
     return -peak_argument(C, E, bk) / B
 
 
-def peak_aligning_slip_angle(c: MF87Coefficients, fz, gamma=0.0):
+def peak_aligning_slip_angle(c: MF87Coefficients, fz: ArrayLike,
+                             gamma: ArrayLike = 0.0) -> ArrayLike:
     """Slip angle [rad] at the extreme of Mz0 (its negative peak for alpha > 0)."""
     (B, C, _, E, Sh, _), bk = _laws(c.aligning_torque, fz, gamma)
     return peak_argument(C, E, bk) / B - Sh
 
 
-def peak_side_force(c: MF87Coefficients, fz, gamma=0.0):
+def peak_side_force(c: MF87Coefficients, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
     """Largest Fy0 [N]: D + Sv (eqs. 5, 6, 12)."""
     (_, _, D, _, _, Sv), _ = _laws(c.side_force, fz, gamma)
     return D + Sv
 
 
-def peak_longitudinal_force(c: MF87Coefficients, fz):
+def peak_longitudinal_force(c: MF87Coefficients, fz: ArrayLike) -> ArrayLike:
     """Largest |Fx0| [N]: D of eq. (6); braking peaks at -D, driving at +D."""
     (_, _, D, *_), _ = _laws(c.brake_force, fz)
     return D
 
 
-def peak_aligning_torque(c: MF87Coefficients, fz, gamma=0.0):
+def peak_aligning_torque(c: MF87Coefficients, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
     """Extreme Mz0 for alpha > 0 [N m], negative: D + Sv (eqs. 5, 6, 12)."""
     (_, _, D, _, _, Sv), _ = _laws(c.aligning_torque, fz, gamma)
     return D + Sv
 
 
-def side_friction_coefficient(c: MF87Coefficients, fz):
+def side_friction_coefficient(c: MF87Coefficients, fz: ArrayLike) -> ArrayLike:
     """mu_y = D/Fz of the side force [1] (zero camber)."""
     (_, _, D, *_), _ = _laws(c.side_force, fz)
     return D / fz
 
 
-def longitudinal_friction_coefficient(c: MF87Coefficients, fz):
+def longitudinal_friction_coefficient(c: MF87Coefficients, fz: ArrayLike) -> ArrayLike:
     """mu_x = D/Fz of the brake force [1]."""
     (_, _, D, *_), _ = _laws(c.brake_force, fz)
     return D / fz
@@ -109,7 +111,8 @@ def longitudinal_friction_coefficient(c: MF87Coefficients, fz):
 
 # ---------------------------------------------------------------- slope and trail, Figs. 9-12
 
-def cornering_slope(c: MF87Coefficients, alpha, fz, gamma=0.0):
+def cornering_slope(c: MF87Coefficients, alpha: ArrayLike, fz: ArrayLike,
+                    gamma: ArrayLike = 0.0) -> ArrayLike:
     """dFy0/dalpha [N/rad] at slip angle alpha [rad] (Fig. 9; against Fy0 it is Fig. 10)."""
     bk = _backend.select(alpha, fz, gamma, mf87.backend_sample(c))
     fz_eval, factor = mf87._load_floor(fz, bk)
@@ -117,8 +120,8 @@ def cornering_slope(c: MF87Coefficients, alpha, fz, gamma=0.0):
     return factor * slope(alpha, B, C, D, E, Sh, bk)
 
 
-def pneumatic_trail(c: MF87Coefficients, alpha, fz, gamma=0.0,
-                    limit_slip_angle_rad: float = TRAIL_LIMIT_SLIP_ANGLE_RAD):
+def pneumatic_trail(c: MF87Coefficients, alpha: ArrayLike, fz: ArrayLike, gamma: ArrayLike = 0.0,
+                    limit_slip_angle_rad: float = TRAIL_LIMIT_SLIP_ANGLE_RAD) -> ArrayLike:
     """t = -Mz0/Fy0 [m] at slip angle alpha [rad] (Figs. 11-12).
 
     At alpha -> 0 (zero camber) both vanish; for |alpha| < ``limit_slip_angle_rad`` the trail is
@@ -134,7 +137,8 @@ def pneumatic_trail(c: MF87Coefficients, alpha, fz, gamma=0.0,
     return bk.where(use_limit, limit, -mz / bk.where(use_limit, 1.0, fy))
 
 
-def slope_and_trail(c: MF87Coefficients, alpha, fz):
+def slope_and_trail(c: MF87Coefficients, alpha: ArrayLike,
+                    fz: ArrayLike) -> tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike]:
     """(Fy0 [N], dFy0/dalpha [N/rad], Mz0 [N m], t [m]) on a slip-angle grid at zero camber.
 
     Plot slope and trail against alpha (Figs. 9, 11) or against Fy0 (Figs. 10, 12).
@@ -145,7 +149,8 @@ def slope_and_trail(c: MF87Coefficients, alpha, fz):
 
 # --------------------------------------------------------------- normalized basic curves, Fig. 15
 
-def normalized_basic_curves(c: MF87Coefficients, sigma_star, fz):
+def normalized_basic_curves(c: MF87Coefficients, sigma_star: ArrayLike,
+                            fz: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
     """(Fx0(sigma*), Fy0(sigma*)) [N], the magnitudes of the basic curves against normalized slip.
 
     The theoretical slip sigma = sigma* sigma_m (eq. 19) is turned back into the pure-slip input
@@ -160,7 +165,7 @@ def normalized_basic_curves(c: MF87Coefficients, sigma_star, fz):
     return fx, fy
 
 
-def theoretical_slip(kappa, alpha):
+def theoretical_slip(kappa: ArrayLike, alpha: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
     """(sigma_x, sigma_y) of eq. (16): -kappa/(1+kappa), -tan(alpha)/(1+kappa)."""
     bk = _backend.select(kappa, alpha)
     return -kappa / (1.0 + kappa), -bk.tan(alpha) / (1.0 + kappa)

@@ -77,11 +77,12 @@ import warnings
 import weakref
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from tyre import backend as _backend
 from tyre.errors import TyreError
 from tyre.magic_formula import curve
+from tyre.typing import ArrayLike
 
 EPSILON = 1e-6  # eq. (4.E6a): keeps the denominators of B, SHy, ... away from zero (MFeval 1e-6)
 AMU = 1.0       # eq. (4.E8): digressive friction constant; 1 as MFeval/TNO (the book suggests 10)
@@ -157,7 +158,10 @@ def _make_parameters():
     return cls
 
 
-MF6Parameters = _make_parameters()
+if TYPE_CHECKING:   # a class made at import (one field per .tir key): Any to the type checker
+    MF6Parameters = Any
+else:
+    MF6Parameters = _make_parameters()
 
 
 def version_of(tir) -> str:
@@ -409,17 +413,17 @@ def mz0(p, alpha_w, fz, gamma_w=0.0, pressure=None, fz_mz=None, bk=None):
 class FileAxesSteadyState:
     """Steady-state outputs in the file's axes and signs (arrays broadcast), SI; MF6Tyre.steady_state turns them into the project's SteadyState."""
 
-    longitudinal_force_n: object
-    lateral_force_n: object
-    aligning_torque_nm: object
-    overturning_moment_nm: object
-    rolling_resistance_moment_nm: object
-    longitudinal_slip_stiffness_n: object      # Kxk (4.E15), N per unit slip ratio
-    cornering_stiffness_n_per_rad: object      # Kya (4.E25), file sign (negative in ISO-W files)
-    longitudinal_friction: object              # mux (4.E13)
-    lateral_friction: object                   # muy (4.E23)
-    pneumatic_trail_m: object                  # t (4.E73)
-    residual_torque_nm: object                 # Mzr (4.E75)
+    longitudinal_force_n: ArrayLike
+    lateral_force_n: ArrayLike
+    aligning_torque_nm: ArrayLike
+    overturning_moment_nm: ArrayLike
+    rolling_resistance_moment_nm: ArrayLike
+    longitudinal_slip_stiffness_n: ArrayLike      # Kxk (4.E15), N per unit slip ratio
+    cornering_stiffness_n_per_rad: ArrayLike      # Kya (4.E25), file sign (negative in ISO-W files)
+    longitudinal_friction: ArrayLike              # mux (4.E13)
+    lateral_friction: ArrayLike                   # muy (4.E23)
+    pneumatic_trail_m: ArrayLike                  # t (4.E73)
+    residual_torque_nm: ArrayLike                 # Mzr (4.E75)
 
 
 def steady_state(p, kappa, alpha_w, fz, gamma_w=0.0, pressure=None, speed=None, ranges="clamp",
@@ -519,12 +523,14 @@ class ZeroSlip(NamedTuple):
     peak_side_force_n: object              # Dy - SVy_W (4.E22, 4.E29): the largest Fy0, project axes
 
 
-def zero_slip(p, fz, gamma_w=0.0, pressure=None, ranges="clamp", bk=None) -> ZeroSlip:
+def zero_slip(p, fz, gamma_w=0.0, pressure=None, ranges="clamp", bk=None,
+              mirrored=False) -> ZeroSlip:
     """Slip stiffnesses and peak forces at load fz [N] and camber gamma_w (file axes).
 
     The peaks are those of the curves, D + |Sv|, reached at a finite slip when C > 1. The side
     force's in the project's axes (Fy unchanged, alpha = -alpha_W) is the file's largest Fy0
-    for alpha_W < 0: Dy + SVy, Dy > 0.
+    for alpha_W < 0: Dy + SVy, Dy > 0. ``mirrored`` (the tyre mounted on the other side than
+    TYRESIDE, :meth:`tyre.mf6_tyre.MF6Tyre.mounted_on`): the largest of -Fy0, Dy - SVy.
     """
     pressure = p.INFLPRES if pressure is None else pressure
     bk = bk or _backend.select(fz, gamma_w, pressure, *witnesses(p))
@@ -534,7 +540,59 @@ def zero_slip(p, fz, gamma_w=0.0, pressure=None, ranges="clamp", bk=None) -> Zer
     _, mux, Kxk, SVx = _fx0(p, kappa, fz, 0.0, dfz, dpi, bk)
     _, muy, Kya, _, _, _, SVy = _fy0(p, bk.tan(alpha_w), fz, bk.sin(gamma), fz0, dfz, dpi, bk)
     return ZeroSlip(bk.abs(Kxk), bk.abs(Kya), bk.abs(mux * fz) + bk.abs(SVx),
-                    bk.abs(muy * fz) + SVy)
+                    bk.abs(muy * fz) + (-SVy if mirrored else SVy))
+
+
+def physical_violation(p, reference=None, pressure=None) -> str | None:
+    """Where a (hypothetical) parameter set's pure-slip laws break down, or None: at 41 loads
+    from 5 % of FNOMIN to FZMAX (3 FNOMIN when the file gives none) and the cambers 0, CAMMIN,
+    CAMMAX (finite ones), file axes, no range clamps: the friction coefficients mux, muy
+    (4.E13, 4.E23) and the slip stiffness Kxk (4.E15) must stay > 0 and the cornering stiffness
+    Kya (4.E25) keep the sign it has in ``reference`` (the file's set) at FNOMIN -- wherever
+    ``reference`` itself does (a file whose own laws fail at some load is not blamed on its
+    variants). Numeric sets; fields may be arrays (M,) of a batch of tyres: the text names the
+    first tyre that fails."""
+    import numpy as np
+    pressure = p.INFLPRES if pressure is None else pressure
+    bk = _backend.NUMPY
+    top = p.FZMAX if math.isfinite(float(np.max(p.FZMAX))) else 3.0 * p.FNOMIN
+    loads = np.linspace(0.05 * p.FNOMIN, top, 41)[:, None, None]
+    cambers = np.array([0.0] + [float(c) for c in (p.CAMMIN, p.CAMMAX)
+                                if math.isfinite(float(c))])[None, :, None]
+    ref = reference or p
+    sign = float(np.sign(np.ravel(zero_slip_raw(ref, ref.FNOMIN, 0.0, ref.INFLPRES)[3])[0]) or -1)
+    with np.errstate(all="ignore"):
+        mux, muy, kxk, kya = zero_slip_raw(p, loads, cambers, pressure, bk)
+        own = (zero_slip_raw(ref, loads, cambers, ref.INFLPRES, bk) if reference is not None
+               else (1.0, 1.0, 1.0, sign))     # no reference: every point counts
+        checks = (("longitudinal friction mux (4.E13)", mux, own[0], "> 0"),
+                  ("lateral friction muy (4.E23)", muy, own[1], "> 0"),
+                  ("slip stiffness Kxk (4.E15)", kxk, own[2], "> 0"),
+                  ("cornering stiffness Kya (4.E25)", sign * kya, sign * own[3],
+                   f"{'<' if sign < 0 else '>'} 0 as in the file"))
+        for name, values, reference_values, expected in checks:
+            values = np.broadcast_to(values, np.broadcast_shapes(np.shape(values),
+                                                                 (41, cambers.size, 1)))
+            bad = ~(values > 0.0) & (np.asarray(reference_values) > 0.0)
+            if bad.any():
+                i, j, k = np.unravel_index(int(np.argmax(bad)), bad.shape)
+                tyre = f" (tyre {k} of the batch)" if values.shape[2] > 1 else ""
+                shown = float(values[i, j, k]) * (sign if "Kya" in name else 1.0)
+                return (f"{name} = {shown:.4g} at Fz = {float(loads[i, 0, 0]):.0f} N, camber "
+                        f"{math.degrees(float(cambers[0, j, 0])):.1f} deg{tyre}; expected "
+                        f"{expected} from 5 % of FNOMIN to FZMAX")
+    return None
+
+
+def zero_slip_raw(p, fz, gamma_w=0.0, pressure=None, bk=None):
+    """(mux, muy, Kxk, Kya) at zero slip, load fz [N], camber gamma_w, file axes and signs, no
+    range clamps (:func:`physical_violation`)."""
+    pressure = p.INFLPRES if pressure is None else pressure
+    bk = bk or _backend.select(fz, gamma_w, pressure, *witnesses(p))
+    fz0, dfz, dpi = _increments(p, fz, pressure)
+    _, mux, kxk, _ = _fx0(p, 0.0, fz, 0.0, dfz, dpi, bk)
+    _, muy, kya, *_ = _fy0(p, 0.0, fz, bk.sin(gamma_w), fz0, dfz, dpi, bk)
+    return mux, muy, kxk, kya
 
 
 # ------------------------------------------------------------------------------ relaxation

@@ -9,9 +9,26 @@ positive Fy (tan alpha = -V_sy/V_x) and positive gamma leans the wheel top towar
 uses ISO-W as MF-Tyre/MFeval do: tan alpha_W = +V_sy/|V_x| and gamma_W positive leaning towards -y.
 So the equations of :mod:`tyre.mf6` are evaluated at alpha_W = -alpha, gamma_W = -gamma; the axes
 (x forward, y left, z up) are the same, so Fx, Fy, Mz, Mx, My are returned unchanged. The inputs
-kappa, Fz and the outputs need no conversion. TYRESIDE is not used: the file is evaluated as
-written, as MFeval does (its reference values for the 'RIGHT' MF 6.1 sample are matched in
-tests/tyre/test_mf6.py); a file measured on the other side is the user's to mirror.
+kappa, Fz and the outputs need no conversion.
+
+Tyre side. TYRESIDE of the [MODEL] section says on which side of the vehicle (or test bench) the
+tyre was measured: 'LEFT' or 'RIGHT' (:attr:`MF6Tyre.side` "left"/"right"); absent or 'SYMMETRIC'
+the tyre has no side (None). ``tyre.load`` evaluates the file as written, as MFeval does (its
+reference values for the 'RIGHT' MF 6.1 sample are matched in tests/tyre/test_mf6.py).
+:meth:`MF6Tyre.mounted_on` gives the tyre as mounted on a side of the car: on the other side than
+it was measured it is mirrored, as MF-Tyre and Adams Tire do ("the tyre characteristics are
+mirrored with respect to slip angle zero": conicity, ply steer and every other asymmetric term
+change sign together) -- the y axis of the wheel reflected::
+
+    Fx'(kappa, alpha, gamma) =  Fx(kappa, -alpha, -gamma)     My' =  My(...)
+    Fy'(kappa, alpha, gamma) = -Fy(kappa, -alpha, -gamma)     Mx' = -Mx(...)
+    Mz'(kappa, alpha, gamma) = -Mz(kappa, -alpha, -gamma)
+
+in either sign convention (it maps alpha -> -alpha and gamma -> -gamma whichever way they are
+counted); the validity ranges of alpha and gamma mirror with it, slip stiffnesses and radii do
+not change. 'SYMMETRIC' is not symmetrised here (Adams zeroes the offsets: use
+``without_offsets()``). A vehicle mounts each corner's tyre on its side
+(:attr:`vehicle.VehicleParameters.corner_tyres`).
 
 Inflation pressure is a tyre attribute (``pressure_pa``, default INFLPRES of the file;
 :meth:`MF6Tyre.with_pressure`); MF 5.2 has none.
@@ -35,6 +52,8 @@ import dataclasses
 import math
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -42,11 +61,13 @@ from tyre import backend as _backend
 from tyre import mf6
 from tyre import tir as _tir
 from tyre.errors import TyreError
-from tyre.base import Tyre, check_factor, factor_label, unsupported_quantities
+from tyre.base import SIDES, Tyre, check_factor, check_side, factor_label, unsupported_quantities
 from tyre.base import check_numeric as _check_numeric
 from tyre.registry import register, template_of_version
+from tyre.typing import ArrayLike, Backend
 
 RANGE_MODES = ("clamp", "raise", "extrapolate")
+TYRESIDE_VALUES = ("LEFT", "RIGHT", "SYMMETRIC")   # what a file's TYRESIDE may say
 
 # variant factor -> the scaling factors (lambda) it multiplies; keyword names as MF87Tyre.variant
 VARIANT_SCALING = {
@@ -77,6 +98,22 @@ PARAMETER_NAMES = tuple(key for key in mf6.FIELDS
 
 class RangeWarning(UserWarning):
     """An input lay outside the validity range of a .tir file and was clamped to it."""
+
+
+def measured_side(tir) -> str | None:
+    """The side a .tir file was measured on, from TYRESIDE: "left", "right", or None (absent or
+    'SYMMETRIC'); another value raises TyreError naming the file and line."""
+    if tir is None:
+        return None
+    entry = tir.entry("TYRESIDE")
+    if entry is None:
+        return None
+    value = entry.value
+    text = value.strip().upper() if isinstance(value, str) else None
+    if text not in TYRESIDE_VALUES:
+        raise TyreError(f"{tir.where('TYRESIDE')}: TYRESIDE = {value!r}; expected one of "
+                        f"{', '.join(repr(v) for v in TYRESIDE_VALUES)}")
+    return None if text == "SYMMETRIC" else text.lower()
 
 
 @dataclass(frozen=True)
@@ -120,7 +157,8 @@ class MF6Tyre(Tyre):
     combination = native_combination = "mf6"
     offset_parameters = OFFSET_PARAMETERS
 
-    def __init__(self, parameters, tir=None, ranges: str = "clamp", pressure_pa=None):
+    def __init__(self, parameters: Any, tir: _tir.TirFile | None = None, ranges: str = "clamp",
+                 pressure_pa: float | None = None, mirrored: bool = False):
         if ranges not in RANGE_MODES:
             raise TyreError(f"ranges = {ranges!r}; expected one of {RANGE_MODES}")
         self.coefficients = parameters
@@ -129,12 +167,29 @@ class MF6Tyre(Tyre):
         self.version = parameters.version
         self.template = template_of_version(parameters.version)
         self.ranges = ranges
+        # the side of the measurement (TYRESIDE) and the side this object stands for
+        self.measured_side = measured_side(tir)
+        if mirrored and self.measured_side is None:
+            raise TyreError(f"{self.name}: mirrored = True needs a tyre side; the file gives no "
+                            f"TYRESIDE 'LEFT' or 'RIGHT'")
+        self.mirrored = bool(mirrored)
+        self.side = (self.measured_side if not mirrored
+                     else SIDES[1 - SIDES.index(self.measured_side)])
+        # Fy, Mz, Mx = sign * (file's); alpha_W = -sign * alpha, gamma_W = -sign * gamma
+        self._lateral_sign = -1.0 if self.mirrored else 1.0
         p = parameters
-        self.validity = Validity((p.KPUMIN, p.KPUMAX), (-p.ALPMAX, -p.ALPMIN),
-                                 (-p.CAMMAX, -p.CAMMIN), (p.FZMIN, p.FZMAX),
-                                 (p.PRESMIN, p.PRESMAX))
+        if self.mirrored:   # alpha_W = alpha, gamma_W = gamma: the file's ranges as they are
+            self.validity = Validity((p.KPUMIN, p.KPUMAX), (p.ALPMIN, p.ALPMAX),
+                                     (p.CAMMIN, p.CAMMAX), (p.FZMIN, p.FZMAX),
+                                     (p.PRESMIN, p.PRESMAX))
+        else:
+            self.validity = Validity((p.KPUMIN, p.KPUMAX), (-p.ALPMAX, -p.ALPMIN),
+                                     (-p.CAMMAX, -p.CAMMIN), (p.FZMIN, p.FZMAX),
+                                     (p.PRESMIN, p.PRESMAX))
         self.load_range_n = (p.FZMIN, p.FZMAX)
         self.camber_max_rad = max(abs(p.CAMMIN), abs(p.CAMMAX))
+        self.unloaded_radius_m = p.UNLOADED_RADIUS
+        self.source = str(getattr(tir, "source", "")) if tir is not None else ""
         if pressure_pa is None:
             pressure_pa = p.INFLPRES
         elif self.version == "5.2":
@@ -148,18 +203,34 @@ class MF6Tyre(Tyre):
     # ------------------------------------------------------------------ construction
 
     @classmethod
-    def read(cls, path, ranges: str = "clamp") -> "MF6Tyre":
+    def read(cls, path: str | Path, ranges: str = "clamp") -> "MF6Tyre":
         """The tyre of a .tir file."""
         tir = _tir.read(path)
         return cls(mf6.parameters_from_tir(tir), tir, ranges)
 
     def _copy(self, parameters=None, **changes):
         kwargs = dict(parameters=parameters or self.coefficients, tir=self.tir, ranges=self.ranges,
-                      pressure_pa=None if self.version == "5.2" else self.pressure_pa)
+                      pressure_pa=None if self.version == "5.2" else self.pressure_pa,
+                      mirrored=self.mirrored)
         kwargs.update(changes)
         return MF6Tyre(**kwargs)
 
-    def with_pressure(self, pressure_pa) -> "MF6Tyre":
+    def mounted_on(self, side: str) -> "MF6Tyre":
+        """This tyre mounted on the ``side`` ("left" or "right") of a vehicle: itself when it
+        was measured on that side or has no side (TYRESIDE absent or 'SYMMETRIC'), else the
+        mirrored tyre (module docstring; the same object on every call, and its own mirror's
+        mirror is this tyre)."""
+        side = check_side(side)
+        if self.side is None or side == self.side:
+            return self
+        cached = self.__dict__.get("_mirror")
+        if cached is None:
+            cached = self._copy(mirrored=not self.mirrored)
+            cached.__dict__["_mirror"] = self
+            self.__dict__["_mirror"] = cached
+        return cached
+
+    def with_pressure(self, pressure_pa: float) -> "MF6Tyre":
         """This tyre at another inflation pressure [Pa] (MF 6.x)."""
         return self._copy(pressure_pa=pressure_pa)
 
@@ -167,7 +238,7 @@ class MF6Tyre(Tyre):
         """This tyre with another treatment of the validity ranges ("clamp", "raise", "extrapolate")."""
         return self._copy(ranges=ranges)
 
-    def replace(self, **changes) -> "MF6Tyre":
+    def replace(self, **changes: Any) -> "MF6Tyre":
         """A copy with some coefficients (fields of :class:`tyre.mf6.MF6Parameters`) replaced."""
         unknown = [k for k in changes if k not in mf6.FIELDS and k != "name"]
         if unknown:
@@ -179,7 +250,8 @@ class MF6Tyre(Tyre):
         scaling factor of the file by its own name (``LMUY``, ``LKY``, ...)."""
         return VARIANT_QUANTITIES
 
-    def variant(self, name=None, scaling=None, **factors) -> "MF6Tyre":
+    def variant(self, name: str | None = None, scaling: Mapping[str, ArrayLike] | None = None,
+                **factors: ArrayLike) -> "MF6Tyre":
         """A hypothetical tyre through the scaling factors (lambda) of the file.
 
         Factors multiply the file's scaling factors (1 = unchanged; a float, a numpy array (M,)
@@ -205,7 +277,13 @@ class MF6Tyre(Tyre):
         p = self.coefficients
         changes = {f: getattr(p, f) * m for f, m in multipliers.items()}
         changes["name"] = name or f"{p.name} {factor_label(factors)}"
-        return self._copy(dataclasses.replace(p, **changes))
+        varied = dataclasses.replace(p, **changes)
+        if not any(_backend.is_symbolic(v) for v in multipliers.values()):
+            # a hypothetical tyre must keep physical pure-slip laws over the file's loads
+            reason = mf6.physical_violation(varied, reference=p, pressure=self.pressure_pa)
+            if reason:
+                raise TyreError(f"variant {factor_label(factors) or 'x1'} of {p.name}: {reason}")
+        return self._copy(varied)
 
     # ------------------------------------------------------------------ parameters
 
@@ -218,16 +296,16 @@ class MF6Tyre(Tyre):
     def _parameter_values(self) -> list:
         return [getattr(self.coefficients, key) for key in PARAMETER_NAMES]
 
-    def with_parameters(self, vector) -> "MF6Tyre":
+    def with_parameters(self, vector: ArrayLike) -> "MF6Tyre":
         """This tyre (same file, ranges mode, pressure) with the coefficients of ``vector``
         (numeric or CasADi SX/MX) in the order of :attr:`parameter_names`."""
         values = dict(zip(PARAMETER_NAMES, self._vector_entries(vector)))
         return self._copy(dataclasses.replace(self.coefficients, **values))
 
-    def save(self, path):
+    def save(self, path: str | Path) -> Path:
         """Write a .tir file (SI) with this tyre's coefficients; unknown keys of the source kept."""
         p = self.coefficients
-        values = {}
+        values: dict[str, Any] = {}
         for key in mf6.FIELDS:
             value = getattr(p, key)
             if not isinstance(value, float):
@@ -268,7 +346,8 @@ class MF6Tyre(Tyre):
             raise TyreError(message)
         warnings.warn(RangeWarning(message + "; clamped to it (MF-Tyre behaviour)"), stacklevel=4)
 
-    def out_of_range(self, kappa=0.0, alpha=0.0, fz=None, gamma=0.0) -> list[str]:
+    def out_of_range(self, kappa: ArrayLike = 0.0, alpha: ArrayLike = 0.0,
+                     fz: ArrayLike | None = None, gamma: ArrayLike = 0.0) -> list[str]:
         """Messages for the numeric inputs that the ranges would clamp (empty: none)."""
         out = []
         for what, value, unit, bounds in self._items(kappa, alpha, fz, gamma):
@@ -316,41 +395,54 @@ class MF6Tyre(Tyre):
 
     def _prepared(self, kappa, alpha, fz, gamma, bk):
         p = self.coefficients
+        if self.mirrored:   # a flag of the tyre, not a value: alpha_W = alpha, gamma_W = gamma
+            return mf6.prepare(p, kappa, alpha, fz, gamma, self.pressure_pa, self._mode, bk)
         return mf6.prepare(p, kappa, -alpha, fz, -gamma, self.pressure_pa, self._mode, bk)
 
-    def fx0(self, kappa, fz):
+    def fx0(self, kappa: ArrayLike, fz: ArrayLike) -> ArrayLike:
         """Pure-slip longitudinal force [N] (4.E9) at zero camber."""
         self._check(kappa=kappa, fz=fz)
         bk = _backend.select(kappa, fz, *mf6.witnesses(self.coefficients))
         kappa, _, fz, _, pressure, *_ = self._prepared(kappa, 0.0, fz, 0.0, bk)
         return mf6.fx0(self.coefficients, kappa, fz, 0.0, pressure, bk)
 
-    def fy0(self, alpha, fz, gamma=0.0):
+    def fy0(self, alpha: ArrayLike, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """Pure-slip side force [N] (4.E19)."""
         self._check(alpha=alpha, fz=fz, gamma=gamma)
         bk = _backend.select(alpha, fz, gamma, *mf6.witnesses(self.coefficients))
         _, alpha_w, fz, gamma_w, pressure, *_ = self._prepared(0.0, alpha, fz, gamma, bk)
-        return mf6.fy0(self.coefficients, alpha_w, fz, gamma_w, pressure, bk)
+        fy = mf6.fy0(self.coefficients, alpha_w, fz, gamma_w, pressure, bk)
+        return -fy if self.mirrored else fy
 
-    def mz0(self, alpha, fz, gamma=0.0):
+    def mz0(self, alpha: ArrayLike, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """Pure-slip aligning torque [N m] (4.E31)."""
         self._check(alpha=alpha, fz=fz, gamma=gamma)
         bk = _backend.select(alpha, fz, gamma, *mf6.witnesses(self.coefficients))
         _, alpha_w, fz, gamma_w, pressure, fz_mz, _, _ = self._prepared(0.0, alpha, fz, gamma, bk)
-        return mf6.mz0(self.coefficients, alpha_w, fz, gamma_w, pressure, fz_mz, bk)
+        mz = mf6.mz0(self.coefficients, alpha_w, fz, gamma_w, pressure, fz_mz, bk)
+        return -mz if self.mirrored else mz
 
-    def forces_unchecked(self, kappa, alpha, fz, gamma=0.0, bk=None):
+    def forces_unchecked(self, kappa: ArrayLike, alpha: ArrayLike, fz: ArrayLike,
+                         gamma: ArrayLike = 0.0,
+                         bk: Backend | None = None) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
         """:meth:`forces` without input checks or range reports (the ranges still clamp)."""
+        if self.mirrored:   # module docstring: the file's tyre reflected in its wheel plane
+            fx, fy, mz = mf6.forces(self.coefficients, kappa, alpha, fz, gamma, self.pressure_pa,
+                                    self._mode, bk)
+            return fx, -fy, -mz
         return mf6.forces(self.coefficients, kappa, -alpha, fz, -gamma, self.pressure_pa,
                           self._mode, bk)
 
-    def steady_state(self, kappa, alpha, fz, gamma=0.0, speed_m_s=None) -> SteadyState:
+    def steady_state(self, kappa: ArrayLike, alpha: ArrayLike, fz: ArrayLike,
+                     gamma: ArrayLike = 0.0, speed_m_s: ArrayLike | None = None) -> SteadyState:
         """All steady-state outputs at forward speed ``speed_m_s`` [m/s] (default LONGVL)."""
         self._check(kappa=kappa, alpha=alpha, fz=fz, gamma=gamma)
         p = self.coefficients
         speed = p.LONGVL if speed_m_s is None else speed_m_s
         _check_numeric("forward speed", speed, "m/s", 0.0, math.inf)
-        out = mf6.steady_state(p, kappa, -alpha, fz, -gamma, self.pressure_pa, speed, self._mode)
+        s = self._lateral_sign
+        out = mf6.steady_state(p, kappa, -s * alpha, fz, -s * gamma, self.pressure_pa, speed,
+                               self._mode)
         bk = _backend.select(kappa, alpha, fz, gamma, speed, *mf6.witnesses(p))
         kappa_c, _, fz_c, gamma_w, pressure, fz_mz, _, _ = self._prepared(kappa, alpha, fz, gamma, bk)
         omega = mf6.angular_speed(p, kappa, fz_c, speed, pressure, bk=bk)
@@ -358,19 +450,34 @@ class MF6Tyre(Tyre):
         rl = mf6.loaded_radius(p, fz_mz, out.longitudinal_force_n, out.lateral_force_n, gamma_w,
                                omega, pressure, bk=bk)
         a, b = mf6.contact_patch(p, fz_c, pressure, bk)
-        return SteadyState(out.longitudinal_force_n, out.lateral_force_n, out.aligning_torque_nm,
-                           out.overturning_moment_nm, out.rolling_resistance_moment_nm,
+        return SteadyState(out.longitudinal_force_n, s * out.lateral_force_n,
+                           s * out.aligning_torque_nm, s * out.overturning_moment_nm,
+                           out.rolling_resistance_moment_nm,
                            -out.cornering_stiffness_n_per_rad, out.longitudinal_slip_stiffness_n,
                            out.longitudinal_friction, out.lateral_friction,
-                           out.pneumatic_trail_m, out.residual_torque_nm, omega, re, rl, a, b)
+                           out.pneumatic_trail_m, s * out.residual_torque_nm, omega, re, rl, a, b)
 
-    def stiffnesses(self, fz, bk=None):
+    def effective_rolling_radius(self, fz: ArrayLike,
+                                 speed_m_s: ArrayLike | None = None) -> ArrayLike:
+        """R_e [m] at load fz [N] rolling freely (kappa = 0) at ``speed_m_s`` (default LONGVL),
+        this pressure: :func:`tyre.mf6.effective_rolling_radius` with Omega R_e = V."""
+        self._check(fz=fz)
+        p = self.coefficients
+        speed = p.LONGVL if speed_m_s is None else speed_m_s
+        _check_numeric("forward speed", speed, "m/s", 0.0, math.inf)
+        bk = _backend.select(fz, speed, *mf6.witnesses(p))
+        _, _, fz_c, _, pressure, *_ = self._prepared(0.0, 0.0, fz, 0.0, bk)
+        omega = mf6.angular_speed(p, 0.0, fz_c, speed, pressure, bk=bk)
+        return mf6.effective_rolling_radius(p, fz_c, omega, pressure, bk)
+
+    def stiffnesses(self, fz: ArrayLike, bk: Backend | None = None) -> tuple[ArrayLike, ArrayLike]:
         """(|Kxk| (4.E15), |Kya| (4.E25)) at load fz [N], zero slip and camber, this pressure."""
         out = mf6.zero_slip(self.coefficients, fz, 0.0, self.pressure_pa, self._mode,
                             bk or self._select(fz))
         return out.longitudinal_stiffness_n, out.cornering_stiffness_n_per_rad
 
-    def relaxation_lengths(self, fz, bk=None):
+    def relaxation_lengths(self, fz: ArrayLike,
+                           bk: Backend | None = None) -> tuple[ArrayLike, ArrayLike]:
         """(sigma_kappa, sigma_alpha) [m] at load fz [N], zero slip and camber, this pressure:
         MF 5.2 from PTX1-3, PTY1-2 (and LSGKP, LSGAL), MF 6.1/6.2 as |Kxk|/C_x, |Kya|/C_y with
         the carcass stiffnesses LONGITUDINAL_STIFFNESS, LATERAL_STIFFNESS (PCFX1-3, PCFY1-3), as
@@ -384,25 +491,28 @@ class MF6Tyre(Tyre):
         return mf6.relaxation_lengths(self.coefficients, fz, self.pressure_pa, self._mode,
                                       bk or self._select(fz))
 
-    def peak_side_force(self, fz, gamma=0.0):
+    def peak_side_force(self, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """Largest Fy0 [N]: Dy + SVy (4.E22, 4.E29) at load fz [N], camber gamma [rad]."""
         self._check(fz=fz, gamma=gamma)
-        return mf6.zero_slip(self.coefficients, fz, -gamma, self.pressure_pa, self._mode,
-                             self._select(fz, gamma)).peak_side_force_n
+        return mf6.zero_slip(self.coefficients, fz, -self._lateral_sign * gamma, self.pressure_pa,
+                             self._mode, self._select(fz, gamma),
+                             mirrored=self.mirrored).peak_side_force_n
 
-    def peak_longitudinal_force(self, fz):
+    def peak_longitudinal_force(self, fz: ArrayLike) -> ArrayLike:
         """Largest |Fx0| [N]: Dx + |SVx| (4.E12, 4.E18) at load fz [N]."""
         self._check(fz=fz)
         return mf6.zero_slip(self.coefficients, fz, 0.0, self.pressure_pa, self._mode,
                              self._select(fz)).peak_longitudinal_force_n
 
-    def cornering_stiffness(self, fz, gamma=0.0):
+    def cornering_stiffness(self, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """dFy/dalpha [N/rad] at the shifted origin, -Kya of the file's axes (4.E25)."""
         return self.steady_state(0.0, 0.0, fz, gamma).cornering_stiffness_n_per_rad
 
-    def longitudinal_stiffness(self, fz):
+    def longitudinal_stiffness(self, fz: ArrayLike) -> ArrayLike:
         """Kxk [N per unit slip ratio] (4.E15)."""
         return self.steady_state(0.0, 0.0, fz, 0.0).longitudinal_slip_stiffness_n
 
     def __repr__(self):
-        return f"<MF6Tyre {self.name!r} MF {self.version}, ranges={self.ranges!r}>"
+        side = (f", side={self.side!r}" + (" (mirrored)" if self.mirrored else "")
+                if self.side else "")
+        return f"<MF6Tyre {self.name!r} MF {self.version}, ranges={self.ranges!r}{side}>"

@@ -65,6 +65,7 @@ from tyre import backend as _backend
 from tyre.coefficients import MF87Coefficients
 from tyre.coefficients import backend_sample, load_laws  # noqa: F401 (the laws, eqs. 6-13)
 from tyre.magic_formula import curve, peak_argument
+from tyre.typing import ArrayLike
 
 FZ_FLOOR_N = 1.0  # below this load the forces are scaled linearly to zero (see module docstring)
 
@@ -214,12 +215,12 @@ _N2_FLOOR = 1e-200
 class CombinedLaws(NamedTuple):
     """What the combined model needs of the load and camber laws at one load (and camber)."""
 
-    factor: object           # lifted-wheel factor on the results (1 for fz >= FZ_FLOOR_N)
+    factor: ArrayLike           # lifted-wheel factor on the results (1 for fz >= FZ_FLOOR_N)
     x: tuple                 # B, C, D, E, Sh, Sv of the brake force
     y: tuple                 # ... of the side force
     m: tuple                 # ... of the aligning torque
-    sigma_xm: object         # eq. (19)
-    sigma_ym: object
+    sigma_xm: ArrayLike         # eq. (19)
+    sigma_ym: ArrayLike
 
 
 def combined_laws(c: MF87Coefficients, fz, gamma=0.0, bk=None) -> CombinedLaws:

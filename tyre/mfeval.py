@@ -21,6 +21,10 @@ and ``evaluate(t, [[Fz, kappa, alpha_W, gamma_W, 0, Vx]])`` gives the Fx, Fy, Mz
 ``t.forces(kappa, -alpha_W, Fz, -gamma_W)``. The input order also differs: MFeval's rows are
 [Fz, kappa, alpha, gamma, ...], the project's calls ``forces(kappa, alpha, fz, gamma)``.
 
+TYRESIDE. A file or name is evaluated as written, whatever its TYRESIDE, as MFeval does; a tyre
+mounted on the other side (``t.mounted_on("left")`` of a 'RIGHT' file) is evaluated mirrored, as
+MF-Tyre would mount it: the file's tyre at -alpha_W, -gamma_W with Fy, Mx, Mz, Mzr negated.
+
 Use modes (MFeval's three digits, e.g. 121):
 
 * hundreds: 1 = limit checks (inputs outside the file's [*_RANGE] sections are clamped to them,
@@ -46,10 +50,17 @@ are filled; the other columns are NaN.
 from __future__ import annotations
 
 import warnings
+from os import PathLike
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from tyre.errors import TyreError
+from tyre.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from tyre.base import Tyre
 
 __all__ = ["evaluate", "evaluate_columns", "evaluate_frame", "OUTPUTS", "COLUMN", "INPUTS",
            "project_angles", "iso_w_angles", "parse_use_mode"]
@@ -61,12 +72,13 @@ OUTPUTS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz", "kappa", "alpha", "gamma", "phit"
 COLUMN = {name: i for i, name in enumerate(OUTPUTS)}   # output name -> column index (0-based)
 
 
-def project_angles(alpha_iso_w, gamma_iso_w=0.0):
+def project_angles(alpha_iso_w: ArrayLike,
+                   gamma_iso_w: ArrayLike = 0.0) -> tuple[ArrayLike, ArrayLike]:
     """(alpha, gamma) in the project's signs from ISO-W (MF-Tyre/MFeval) slip angle and camber."""
     return -np.asarray(alpha_iso_w, float), -np.asarray(gamma_iso_w, float)
 
 
-def iso_w_angles(alpha, gamma=0.0):
+def iso_w_angles(alpha: ArrayLike, gamma: ArrayLike = 0.0) -> tuple[ArrayLike, ArrayLike]:
     """(alpha_W, gamma_W) in ISO-W (MF-Tyre/MFeval) signs from the project's slip angle, camber."""
     return -np.asarray(alpha, float), -np.asarray(gamma, float)
 
@@ -121,7 +133,8 @@ def _inputs(inputs) -> np.ndarray:
     return array
 
 
-def evaluate(tyre_or_file, inputs, use_mode: int = 121) -> np.ndarray:
+def evaluate(tyre_or_file: Tyre | str | PathLike[str], inputs: npt.ArrayLike,
+             use_mode: int = 121) -> np.ndarray:
     """MFeval's ``mfeval(parameterSource, inputsMF, useMode)``: an (n, 30) array of the columns
     :data:`OUTPUTS` (NaN where not computed; module docstring), ISO-W signs and SI.
 
@@ -132,7 +145,8 @@ def evaluate(tyre_or_file, inputs, use_mode: int = 121) -> np.ndarray:
     return np.column_stack([columns[name] for name in OUTPUTS])
 
 
-def evaluate_frame(tyre_or_file, inputs, use_mode: int = 121):
+def evaluate_frame(tyre_or_file: Tyre | str | PathLike[str], inputs: npt.ArrayLike,
+                   use_mode: int = 121) -> Any:
     """:func:`evaluate` as a pandas DataFrame with MFeval's column names (needs pandas)."""
     try:
         import pandas as pd
@@ -142,7 +156,8 @@ def evaluate_frame(tyre_or_file, inputs, use_mode: int = 121):
     return pd.DataFrame(evaluate_columns(tyre_or_file, inputs, use_mode))
 
 
-def evaluate_columns(tyre_or_file, inputs, use_mode: int = 121) -> dict[str, np.ndarray]:
+def evaluate_columns(tyre_or_file: Tyre | str | PathLike[str], inputs: npt.ArrayLike,
+                     use_mode: int = 121) -> dict[str, np.ndarray]:
     """:func:`evaluate` as a dict: MFeval's output name -> (n,) array."""
     ranges, _, _ = parse_use_mode(use_mode)
     t = _as_tyre(tyre_or_file)
@@ -200,6 +215,10 @@ def _mf6_columns(t, x: np.ndarray, ranges: str) -> dict[str, np.ndarray]:
         for message in t.out_of_range(kappa, alpha_p, fz, gamma_p):
             warnings.warn(RangeWarning(message + "; clamped to it (MFeval use mode 1xx)"),
                           stacklevel=3)
+    # a tyre mounted on the other side than its TYRESIDE (MF6Tyre.mounted_on): the file's tyre
+    # at -alpha_W, -gamma_W, with Fy, Mx, Mz, Mzr negated (tyre.mf6_tyre module docstring)
+    side = -1.0 if t.mirrored else 1.0
+    alpha_w, gamma_w = side * alpha_w, side * gamma_w
     out = mf6.steady_state(p, kappa, alpha_w, fz, gamma_w, pressure, vx, ranges)
     k, a, f, g, pr, fz_mz, _, _ = mf6.prepare(p, kappa, alpha_w, fz, gamma_w, pressure, ranges)
     omega = x[:, 7].copy() if x.shape[1] > 7 else mf6.angular_speed(p, k, f, vx, pr)
@@ -225,14 +244,15 @@ def _mf6_columns(t, x: np.ndarray, ranges: str) -> dict[str, np.ndarray]:
             sigma_x, sigma_y = np.abs(kxk) / cx, np.abs(kya) / cy   # at the point's slip, camber
     full = lambda v: np.broadcast_to(np.asarray(v, float), (n,)).copy()  # noqa: E731
     return {
-        "Fx": full(out.longitudinal_force_n), "Fy": full(out.lateral_force_n), "Fz": full(fz),
-        "Mx": full(out.overturning_moment_nm), "My": full(out.rolling_resistance_moment_nm),
-        "Mz": full(out.aligning_torque_nm), "kappa": full(k), "alpha": full(a), "gamma": full(g),
+        "Fx": full(out.longitudinal_force_n), "Fy": full(side * out.lateral_force_n),
+        "Fz": full(fz), "Mx": full(side * out.overturning_moment_nm),
+        "My": full(out.rolling_resistance_moment_nm), "Mz": full(side * out.aligning_torque_nm),
+        "kappa": full(k), "alpha": full(side * a), "gamma": full(side * g),
         "phit": full(phit), "Vx": full(vx), "P": full(pr), "Re": full(re),
         "rho": full(np.maximum(free - rl, 0.0)), "2a": full(2.0 * half_length),
         "t": full(out.pneumatic_trail_m), "mux": full(out.longitudinal_friction),
         "muy": full(out.lateral_friction), "omega": full(omega), "Rl": full(rl),
-        "2b": full(2.0 * half_width), "Mzr": full(out.residual_torque_nm), "Cx": full(cx),
+        "2b": full(2.0 * half_width), "Mzr": full(side * out.residual_torque_nm), "Cx": full(cx),
         "Cy": full(cy), "Cz": full(cz), "Kya": full(kya), "sigmax": full(sigma_x),
         "sigmay": full(sigma_y), "iKya": _nan(n), "Kxk": full(kxk),
     }

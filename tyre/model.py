@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -24,6 +26,7 @@ from tyre.base import Tyre, check_numeric, in_chunks, unsupported_quantities
 from tyre.coefficients import COEFFICIENT_NAMES
 from tyre.errors import TyreError
 from tyre.registry import register
+from tyre.typing import ArrayLike, Backend
 
 # the coefficient fields of a 1987 set as one vector (MF87Tyre.parameter_names)
 PARAMETER_NAMES = COEFFICIENT_NAMES + tuple(
@@ -34,10 +37,12 @@ PARAMETER_NAMES = COEFFICIENT_NAMES + tuple(
 class MF87Tyre(Tyre):
     """The tyre of Bakker, Nyborg & Pacejka (1987): see :mod:`tyre.mf87` for the equations."""
 
+    coefficients: _coefficients.MF87Coefficients
+
     file_suffixes = (".toml",)
 
     @classmethod
-    def read(cls, path) -> "MF87Tyre":
+    def read(cls, path: str | Path) -> "MF87Tyre":
         """The tyre of a TOML coefficient file (:func:`tyre.coefficients.read`)."""
         return cls(_coefficients.read(path))
 
@@ -53,25 +58,27 @@ class MF87Tyre(Tyre):
         """Load range [N] and camber magnitude [rad] of the coefficient set."""
         return self.coefficients.validity
 
-    def fx0(self, kappa, fz):
+    def fx0(self, kappa: ArrayLike, fz: ArrayLike) -> ArrayLike:
         self._check(kappa=kappa, fz=fz)
         c = self.coefficients
         return in_chunks(lambda k, a, f, g: (mf87.fx0(c, k, f),), kappa, 0.0, fz, 0.0, None,
                          self._plain_coefficients)[0]
 
-    def fy0(self, alpha, fz, gamma=0.0):
+    def fy0(self, alpha: ArrayLike, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         self._check(alpha=alpha, fz=fz, gamma=gamma)
         c = self.coefficients
         return in_chunks(lambda k, a, f, g: (mf87.fy0(c, a, f, g),), 0.0, alpha, fz, gamma, None,
                          self._plain_coefficients)[0]
 
-    def mz0(self, alpha, fz, gamma=0.0):
+    def mz0(self, alpha: ArrayLike, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         self._check(alpha=alpha, fz=fz, gamma=gamma)
         c = self.coefficients
         return in_chunks(lambda k, a, f, g: (mf87.mz0(c, a, f, g),), 0.0, alpha, fz, gamma, None,
                          self._plain_coefficients)[0]
 
-    def forces_unchecked(self, kappa, alpha, fz, gamma=0.0, bk=None):
+    def forces_unchecked(self, kappa: ArrayLike, alpha: ArrayLike, fz: ArrayLike,
+                         gamma: ArrayLike = 0.0,
+                         bk: Backend | None = None) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
         """:meth:`forces` without the input checks, for inner loops that validated their inputs.
 
         Large numpy inputs are evaluated in blocks of :data:`CHUNK_POINTS` points, so that the
@@ -91,16 +98,18 @@ class MF87Tyre(Tyre):
 
     # ------------------------------------------------------------------ at a load
 
-    def slip_ratio_for_force(self, fx_target, fz, bk=None):
+    def slip_ratio_for_force(self, fx_target: ArrayLike, fz: ArrayLike,  # type: ignore[override]
+                             bk: Backend | None = None) -> ArrayLike:  # (no steps: closed form)
         """The closed-form inverse of Fx0 (:func:`tyre.mf87.slip_ratio_for_force`)."""
         return mf87.slip_ratio_for_force(self.coefficients, fx_target, fz,
                                          bk or self._select(fx_target, fz))
 
-    def stiffnesses(self, fz, bk=None):
+    def stiffnesses(self, fz: ArrayLike, bk: Backend | None = None) -> tuple[ArrayLike, ArrayLike]:
         """(|B C D| of Fx0, |B C D| of Fy0) of eqs. (7)-(8) (:func:`tyre.mf87.stiffnesses`)."""
         return mf87.stiffnesses(self.coefficients, fz, bk or self._select(fz))
 
-    def relaxation_lengths(self, fz, bk=None):
+    def relaxation_lengths(self, fz: ArrayLike,
+                           bk: Backend | None = None) -> tuple[ArrayLike, ArrayLike]:
         """(C_kappa/C_cx, C_alpha/C_cy) [m]: :func:`tyre.mf87.relaxation_lengths` (the slip
         stiffnesses over the carcass stiffnesses of eq. 30; source in :mod:`tyre.mf87`)."""
         return mf87.relaxation_lengths(self.coefficients, fz, bk or self._select(fz))
@@ -111,7 +120,7 @@ class MF87Tyre(Tyre):
         sample = mf87.backend_sample(self.coefficients)
         return isinstance(sample, float) and sample == 0.0
 
-    def replace(self, **changes) -> "MF87Tyre":
+    def replace(self, **changes: Any) -> "MF87Tyre":
         """A copy with some fields of the coefficient set replaced."""
         return self._with_coefficients(self.coefficients.replace(**changes))
 
@@ -129,8 +138,9 @@ class MF87Tyre(Tyre):
         ``curvature`` of the side force, and every coefficient (``side_force.a3``, ...)."""
         return _typifying.VARIANT_QUANTITIES
 
-    def variant(self, name=None, load_sensitivity_reference_n=_typifying.LOAD_SENSITIVITY_REFERENCE_N,
-                **factors) -> "MF87Tyre":
+    def variant(self, name: str | None = None,
+                load_sensitivity_reference_n: float = _typifying.LOAD_SENSITIVITY_REFERENCE_N,
+                **factors: ArrayLike) -> "MF87Tyre":
         """A tyre whose typifying quantities are these factors times this one's, nothing else.
 
         t.variant(cornering_stiffness=1.2, peak=0.9): see :func:`tyre.typifying.variant` for
@@ -154,7 +164,7 @@ class MF87Tyre(Tyre):
         return [getattr(getattr(c, part), field)
                 for part, field in (name.split(".") for name in PARAMETER_NAMES)]
 
-    def with_parameters(self, vector) -> "MF87Tyre":
+    def with_parameters(self, vector: ArrayLike) -> "MF87Tyre":
         """This tyre (same class, combination law, name, validity) with the coefficients of
         ``vector`` (numeric or CasADi SX/MX) in the order of :attr:`parameter_names`."""
         c = self.coefficients
@@ -166,14 +176,14 @@ class MF87Tyre(Tyre):
             part: dataclasses.replace(getattr(c, part), **fields)
             for part, fields in changes.items()}))
 
-    def typifying(self, nominal_load_n):
+    def typifying(self, nominal_load_n: float) -> dict[str, float]:
         """The typifying quantities at a nominal load: :func:`tyre.typifying.typifying`."""
         return _typifying.typifying(self.coefficients, nominal_load_n)
 
     def combination_laws(self) -> tuple[str, ...]:
         return ("native", "mf87", "ellipse")
 
-    def with_combination(self, law: str, **options) -> "MF87Tyre":
+    def with_combination(self, law: str, **options: float) -> "Tyre":
         """This tyre's pure-slip curves combined by ``law``: "mf87" or "native" (the paper's
         eqs. 14-30) or "ellipse" (the friction ellipse on the pure-slip curves, a sliding tyre's
         force along the slip velocity: :mod:`tyre.ellipse`; option ``smoothing``, the zero-slip
@@ -191,80 +201,83 @@ class MF87Tyre(Tyre):
         """Derived quantities need a wheel on the ground: fz from FZ_FLOOR_N to the load limit."""
         check_numeric("wheel load fz", fz, "N", mf87.FZ_FLOOR_N, self.load_range_n[1])
 
-    def cornering_stiffness(self, fz, gamma=0.0):
+    def cornering_stiffness(self, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """B C D of Fy0 [N/rad] at load fz [N]."""
         self._check(gamma=gamma)
         self._check_positive_load(fz)
         return _derived.cornering_stiffness(self.coefficients, fz, gamma)
 
-    def longitudinal_stiffness(self, fz):
+    def longitudinal_stiffness(self, fz: ArrayLike) -> ArrayLike:
         """B C D of Fx0 [N per unit slip ratio] at load fz [N]."""
         self._check_positive_load(fz)
         return _derived.longitudinal_stiffness(self.coefficients, fz)
 
-    def aligning_stiffness(self, fz, gamma=0.0):
+    def aligning_stiffness(self, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """B C D of Mz0 [N m/rad], negative (Mz = -t Fy), at load fz [N]."""
         self._check(gamma=gamma)
         self._check_positive_load(fz)
         return _derived.aligning_stiffness(self.coefficients, fz, gamma)
 
-    def peak_slip_angle(self, fz, gamma=0.0):
+    def peak_slip_angle(self, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """Slip angle [rad] of the Fy0 peak."""
         self._check(gamma=gamma)
         self._check_positive_load(fz)
         return _derived.peak_slip_angle(self.coefficients, fz, gamma)
 
-    def peak_slip_ratio(self, fz):
+    def peak_slip_ratio(self, fz: ArrayLike) -> ArrayLike:
         """Braking slip ratio (< 0) of the Fx0 peak."""
         self._check_positive_load(fz)
         return _derived.peak_slip_ratio(self.coefficients, fz)
 
-    def peak_side_force(self, fz, gamma=0.0):
+    def peak_side_force(self, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """Largest Fy0 [N]."""
         self._check(gamma=gamma)
         self._check_positive_load(fz)
         return _derived.peak_side_force(self.coefficients, fz, gamma)
 
-    def peak_longitudinal_force(self, fz):
+    def peak_longitudinal_force(self, fz: ArrayLike) -> ArrayLike:
         """Largest |Fx0| [N]."""
         self._check_positive_load(fz)
         return _derived.peak_longitudinal_force(self.coefficients, fz)
 
-    def peak_aligning_torque(self, fz, gamma=0.0):
+    def peak_aligning_torque(self, fz: ArrayLike, gamma: ArrayLike = 0.0) -> ArrayLike:
         """Extreme Mz0 for alpha > 0 [N m] (negative)."""
         self._check(gamma=gamma)
         self._check_positive_load(fz)
         return _derived.peak_aligning_torque(self.coefficients, fz, gamma)
 
-    def side_friction_coefficient(self, fz):
+    def side_friction_coefficient(self, fz: ArrayLike) -> ArrayLike:
         """D/Fz of Fy0 [1]."""
         self._check_positive_load(fz)
         return _derived.side_friction_coefficient(self.coefficients, fz)
 
-    def longitudinal_friction_coefficient(self, fz):
+    def longitudinal_friction_coefficient(self, fz: ArrayLike) -> ArrayLike:
         """D/Fz of Fx0 [1]."""
         self._check_positive_load(fz)
         return _derived.longitudinal_friction_coefficient(self.coefficients, fz)
 
-    def cornering_slope(self, alpha, fz, gamma=0.0):
+    def cornering_slope(self, alpha: ArrayLike, fz: ArrayLike,
+                        gamma: ArrayLike = 0.0) -> ArrayLike:
         """dFy0/dalpha [N/rad] (Figs. 9-10)."""
         self._check(alpha=alpha, gamma=gamma)
         self._check_positive_load(fz)
         return _derived.cornering_slope(self.coefficients, alpha, fz, gamma)
 
-    def pneumatic_trail(self, alpha, fz, gamma=0.0):
+    def pneumatic_trail(self, alpha: ArrayLike, fz: ArrayLike,
+                        gamma: ArrayLike = 0.0) -> ArrayLike:
         """t = -Mz0/Fy0 [m], with its alpha -> 0 limit (Figs. 11-12)."""
         self._check(alpha=alpha, gamma=gamma)
         self._check_positive_load(fz)
         return _derived.pneumatic_trail(self.coefficients, alpha, fz, gamma)
 
-    def normalized_basic_curves(self, sigma_star, fz):
+    def normalized_basic_curves(self, sigma_star: ArrayLike,
+                                fz: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
         """(Fx0(sigma*), Fy0(sigma*)) [N] (Fig. 15)."""
         self._check_positive_load(fz)
         check_numeric("normalized slip sigma*", sigma_star, "(1)", 0.0, math.inf)
         return _derived.normalized_basic_curves(self.coefficients, sigma_star, fz)
 
-    def save(self, path, units=None):
+    def save(self, path: str | Path, units: dict[str, str] | None = None) -> Path:
         """Write the coefficient file (the paper's units unless ``units`` says otherwise)."""
         if not self._plain_coefficients:
             raise TyreError(f"{self.name}: a batch of tyres (array or symbolic coefficients) "
@@ -293,7 +306,9 @@ class EllipseTyre(MF87Tyre):
     def _with_coefficients(self, coefficients) -> "EllipseTyre":
         return EllipseTyre(coefficients, self.smoothing)
 
-    def forces_unchecked(self, kappa, alpha, fz, gamma=0.0, bk=None):
+    def forces_unchecked(self, kappa: ArrayLike, alpha: ArrayLike, fz: ArrayLike,
+                         gamma: ArrayLike = 0.0,
+                         bk: Backend | None = None) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
         c, smoothing = self.coefficients, self.smoothing
         if bk is not None and bk is not _backend.NUMPY:
             return _ellipse.forces(c, kappa, alpha, fz, gamma, smoothing, bk)

@@ -30,11 +30,18 @@ which the scenarios' CSV writer uses for a long-format table.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import matplotlib.pyplot as plt
 import numpy as np
 
 from tyre import derived, mf87
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from tyre.base import Tyre
 
 DEG = math.pi / 180.0
 LOADS_N = (2000.0, 4000.0, 6000.0, 8000.0)
@@ -45,7 +52,8 @@ class Columns(dict):
     """The columns of a figure (name -> 1-D array) with ``cases``: tag in the name -> the case's
     values (see the module docstring)."""
 
-    def __init__(self, columns=(), cases=None):
+    def __init__(self, columns: Mapping[str, Any] | Iterable[tuple[str, Any]] = (),
+                 cases: Mapping[str, Any] | None = None) -> None:
         super().__init__(columns)
         self.cases = dict(cases or {})
 
@@ -142,24 +150,27 @@ def _typifying(tyre, fz, gamma):
             "peak_slip_angle": alpha[i], "peak_slip_ratio": kappa[j]}  # braking: < 0
 
 
-def side_force(tyre, ax=None, loads_n=LOADS_N, alpha_max_deg=15.0, gamma_deg=0.0, label=None,
-               linestyle="-"):
+def side_force(tyre: Tyre, ax: Axes | None = None, loads_n: Sequence[float] = LOADS_N,
+               alpha_max_deg: float = 15.0, gamma_deg: float = 0.0, label: str | None = None,
+               linestyle: str = "-") -> Axes:
     """Pure-slip side force Fy0 [N] against slip angle [deg] at each load (cf. Fig. 6) into
     ``ax`` (a new figure when None). Returns the Axes."""
     return _characteristic(tyre, "side_force", ax, loads_n, alpha_max_deg, (-100.0, 50.0),
                            gamma_deg, label, linestyle)
 
 
-def aligning_torque(tyre, ax=None, loads_n=LOADS_N, alpha_max_deg=15.0, gamma_deg=0.0, label=None,
-                    linestyle="-"):
+def aligning_torque(tyre: Tyre, ax: Axes | None = None, loads_n: Sequence[float] = LOADS_N,
+                    alpha_max_deg: float = 15.0, gamma_deg: float = 0.0, label: str | None = None,
+                    linestyle: str = "-") -> Axes:
     """Pure-slip aligning torque Mz0 [N m] against slip angle [deg] at each load (cf. Fig. 7)
     into ``ax`` (a new figure when None). Returns the Axes."""
     return _characteristic(tyre, "aligning_torque", ax, loads_n, alpha_max_deg, (-100.0, 50.0),
                            gamma_deg, label, linestyle)
 
 
-def longitudinal_force(tyre, ax=None, loads_n=LOADS_N, kappa_range_percent=(-100.0, 50.0),
-                       label=None, linestyle="-"):
+def longitudinal_force(tyre: Tyre, ax: Axes | None = None, loads_n: Sequence[float] = LOADS_N,
+                       kappa_range_percent: tuple[float, float] = (-100.0, 50.0),
+                       label: str | None = None, linestyle: str = "-") -> Axes:
     """Pure-slip longitudinal force Fx0 [N] against slip ratio [%] at each load (cf. Fig. 8)
     into ``ax`` (a new figure when None). Returns the Axes."""
     return _characteristic(tyre, "longitudinal_force", ax, loads_n, 15.0, kappa_range_percent,
@@ -202,8 +213,10 @@ def _style_characteristic(ax, which):
                _TITLES[which])
 
 
-def pure_slip(tyre, loads_n=LOADS_N, alpha_max_deg=15.0, kappa_range_percent=(-100.0, 50.0),
-              gamma_deg=0.0, ax=None, label=None, linestyle="-"):
+def pure_slip(tyre: Tyre, loads_n: Sequence[float] = LOADS_N, alpha_max_deg: float = 15.0,
+              kappa_range_percent: tuple[float, float] = (-100.0, 50.0), gamma_deg: float = 0.0,
+              ax: Axes | Sequence[Axes] | None = None, label: str | None = None,
+              linestyle: str = "-") -> tuple[Figure, Columns, dict[str, Any]]:
     """Fy0 and Mz0 against slip angle, Fx0 against slip ratio at several loads (Figs. 6-8).
 
     ``ax``: three Axes (Fy0, Mz0, Fx0) to draw into instead of a new figure with its table of
@@ -273,8 +286,9 @@ def pure_slip(tyre, loads_n=LOADS_N, alpha_max_deg=15.0, kappa_range_percent=(-1
     return fig, columns, metrics
 
 
-def slope_and_trail(tyre, loads_n=LOADS_N, alpha_max_deg=15.0, ax=None, label=None,
-                    linestyle="-"):
+def slope_and_trail(tyre: Tyre, loads_n: Sequence[float] = LOADS_N, alpha_max_deg: float = 15.0,
+                    ax: Axes | Sequence[Axes] | None = None, label: str | None = None,
+                    linestyle: str = "-") -> tuple[Figure, Columns, dict[str, Any]]:
     """dFy0/dalpha and pneumatic trail against slip angle and side force (Figs. 9-12).
 
     ``ax``: four Axes (slope vs alpha, slope vs Fy, trail vs alpha, trail vs Fy) to draw into.
@@ -341,7 +355,9 @@ def _slope_and_trail_numeric(tyre, alpha, fz, step=1e-6):
     return fy, dfy, mz, trail
 
 
-def normalized_basic_curves(tyre, loads_n=LOADS_N, sigma_star_max=4.0, ax=None, label=None):
+def normalized_basic_curves(tyre: Tyre, loads_n: Sequence[float] = LOADS_N,
+                            sigma_star_max: float = 4.0, ax: Axes | Sequence[Axes] | None = None,
+                            label: str | None = None) -> tuple[Figure, Columns, dict[str, Any]]:
     """The basic curves Fx0, Fy0 against normalized slip sigma* (Fig. 15; eqs. 16, 19).
 
     ``ax``: two Axes (the basic forces, the forces over their peaks) to draw into.
@@ -389,8 +405,11 @@ def normalized_basic_curves(tyre, loads_n=LOADS_N, sigma_star_max=4.0, ax=None, 
     return fig, columns, metrics
 
 
-def combined_slip(tyre, alphas_deg=(2.0, 5.0), fz=4000.0, kappa_min_percent=-100.0,
-                  compare_with=None, compare_label=None, ax=None, label=None, linestyle="-"):
+def combined_slip(tyre: Tyre, alphas_deg: Sequence[float] = (2.0, 5.0), fz: float = 4000.0,
+                  kappa_min_percent: float = -100.0, compare_with: Tyre | None = None,
+                  compare_label: str | None = None, ax: Axes | Sequence[Axes] | None = None,
+                  label: str | None = None,
+                  linestyle: str = "-") -> tuple[Figure, Columns, dict[str, Any]]:
     """Combined braking and cornering at fixed slip angles (cf. Figs. 19-24).
 
     Fx and Fy against kappa, Fy against Fx, Mz against Fx and against kappa. ``compare_with``
@@ -407,7 +426,7 @@ def combined_slip(tyre, alphas_deg=(2.0, 5.0), fz=4000.0, kappa_min_percent=-100
         fig = axes[0, 0].figure
     columns = Columns({"slip_ratio_percent": kappa_pct})
     metrics = {}
-    tyres = [(tyre, label or "", linestyle)]
+    tyres: list[tuple[Tyre, Any, str]] = [(tyre, label or "", linestyle)]
     if compare_with is not None:
         tyres = [(tyre, label or getattr(tyre, "combination", "reference"), linestyle),
                  (compare_with, compare_label or getattr(compare_with, "combination", "other"),

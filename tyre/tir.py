@@ -293,9 +293,9 @@ def parse(text: str, source: str = "<string>") -> TirFile:
             si_value = value
             if name not in ("MDI_HEADER", "UNITS"):
                 if key in seen:
-                    other, line = seen[key]
+                    other, first = seen[key]
                     raise TyreError(f"{source}:{number}: {key} appears in [{name}] and in "
-                                    f"[{other}] (line {line})")
+                                    f"[{other}] (line {first})")
                 seen[key] = (name, number)
                 if isinstance(value, float):
                     if key in _PRESSURE_KEYS and pressure_factor is not None:

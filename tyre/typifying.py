@@ -40,14 +40,17 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from tyre import backend as _backend
 from tyre import coefficients as _coefficients
 from tyre.base import CHARACTERISTICS, check_factor, factor_label
 from tyre.coefficients import (COEFFICIENT_NAMES, EXPONENTIAL, SIN_ATAN, Characteristic,
                                CombinedSlip, MF87Coefficients, Validity)
 from tyre.errors import TyreError
+from tyre.typing import ArrayLike
 
 
 @dataclass(frozen=True)
@@ -64,24 +67,25 @@ class CharacteristicQuantities:
     and stiffness_decay_per_n, a5 of eq. (8) [1/N].
     """
 
-    stiffness: object
-    peak: object
-    shape: object
-    curvature: object
-    peak_load_sensitivity: object = 1.0
-    curvature_load_slope_per_n: object = 0.0
-    curvature_load_curvature_per_n2: object = 0.0
-    stiffness_maximum_load_n: object = None
-    stiffness_load_shape: object = None
-    stiffness_load_sensitivity: object = None
-    stiffness_decay_per_n: object = 0.0
+    stiffness: ArrayLike
+    peak: ArrayLike
+    shape: ArrayLike
+    curvature: ArrayLike
+    peak_load_sensitivity: ArrayLike = 1.0
+    curvature_load_slope_per_n: ArrayLike = 0.0
+    curvature_load_curvature_per_n2: ArrayLike = 0.0
+    stiffness_maximum_load_n: ArrayLike | None = None
+    stiffness_load_shape: ArrayLike | None = None
+    stiffness_load_sensitivity: ArrayLike | None = None
+    stiffness_decay_per_n: ArrayLike = 0.0
 
-    def replace(self, **changes) -> "CharacteristicQuantities":
+    def replace(self, **changes: Any) -> "CharacteristicQuantities":
         return dataclasses.replace(self, **changes)
 
     @classmethod
-    def with_friction(cls, nominal_load_n, friction_coefficient,
-                      friction_load_sensitivity_per_n=0.0, **quantities):
+    def with_friction(cls, nominal_load_n: float, friction_coefficient: ArrayLike,
+                      friction_load_sensitivity_per_n: ArrayLike = 0.0,
+                      **quantities: ArrayLike) -> CharacteristicQuantities:
         """Quantities with the peak given as a friction coefficient mu = D/Fz [1] at the nominal
         load and its load sensitivity dmu/dFz [1/N] (eq. 6: mu = a1 Fz + a2, so dmu/dFz = a1):
         peak = mu Fz0, peak_load_sensitivity = 1 + (dmu/dFz) Fz0/mu."""
@@ -214,7 +218,8 @@ VARIANT_QUANTITIES = VARIANT_FACTORS + tuple(SHAPE_QUANTITIES) + COEFFICIENT_NAM
 LOAD_SENSITIVITY_REFERENCE_N = 5000.0
 
 
-def load_sensitivity_changes(ch: Characteristic, factor, reference_load_n):
+def load_sensitivity_changes(ch: Characteristic, factor: ArrayLike,
+                             reference_load_n: float) -> dict[str, ArrayLike]:
     """a1, a2 of a characteristic whose load sensitivity of friction is multiplied by ``factor``.
 
     With D = a1 Fz^2 + a2 Fz (eq. 6) the friction coefficient is mu = D/Fz = a1 Fz + a2 and its
@@ -226,8 +231,8 @@ def load_sensitivity_changes(ch: Characteristic, factor, reference_load_n):
 
 
 def variant(c: MF87Coefficients, name: str | None = None,
-            load_sensitivity_reference_n: float = LOAD_SENSITIVITY_REFERENCE_N,
-            **factors) -> MF87Coefficients:
+            load_sensitivity_reference_n: float = LOAD_SENSITIVITY_REFERENCE_N, check: bool = True,
+            **factors: ArrayLike) -> MF87Coefficients:
     """The set with typifying quantities multiplied by factors, at every load; nothing else changes.
 
     Factors (1 = unchanged; a float, a numpy array (M,) for a batch of M tyres, or a CasADi
@@ -243,6 +248,11 @@ def variant(c: MF87Coefficients, name: str | None = None,
       side_force.a3, ...      one coefficient of :data:`tyre.coefficients.COEFFICIENT_NAMES`
     Without shape, curvature or coefficient factors, C, E, the shifts and the combined-slip
     parameters are kept; B = BCD/(C D) follows (eq. 10).
+
+    With ``check`` (numeric factors) a variant that is no tyre somewhere in the load and camber
+    range (:func:`physical_violation`: D or BCD changing sign, E >= 1, C out of range, or a
+    peak slip of eq. (19) beyond wheel lock or 90 deg, as ``peak = 10`` puts it) is refused by
+    a TyreError naming the factors and each one's valid range, the others as given.
     """
     for key in factors:
         if key not in VARIANT_QUANTITIES:
@@ -279,24 +289,136 @@ def variant(c: MF87Coefficients, name: str | None = None,
             chars[kind] = dataclasses.replace(chars[kind],
                                               **{field: getattr(chars[kind], field) * factor})
     label = factor_label({**f, **direct})
-    return c.replace(**chars, name=name or (f"{c.name} ({label})" if label else c.name),
-                     source=f"tyre.variant of {c.name}: {label or 'unchanged'}")
+    varied = c.replace(**chars, name=name or (f"{c.name} ({label})" if label else c.name),
+                       source=f"tyre.variant of {c.name}: {label or 'unchanged'}")
+    if check:
+        _check_variant(c, varied, factors, load_sensitivity_reference_n)
+    return varied
+
+
+# --------------------------------------------------------------------------------------------
+# A variant must stay a tyre: the laws' conditions over the load and camber range
+
+def physical_violation(c: MF87Coefficients, where: str = "") -> str | None:
+    """Why the set is no tyre somewhere in its load and camber range, or None: the conditions
+    of :func:`tyre.coefficients.check` (D and BCD with the paper's signs, B > 0, E < 1,
+    1 < C (< 2 for the side force), the peak slips of eq. (19) before lock and 90 deg:
+    :func:`tyre.coefficients.peak_slip_reason`), for each tyre of a batch. Numeric sets."""
+    try:
+        _check_batch(c, where)
+    except TyreError as error:
+        return str(error)
+    return None
+
+
+def _check_variant(c: MF87Coefficients, varied: MF87Coefficients, factors: dict,
+                   reference_n: float) -> None:
+    """TyreError naming the factors and the valid range of each (found by bisection, the other
+    factors as given) when the varied set breaks a law's condition (:func:`physical_violation`)
+    where the original set keeps them. Symbolic factors are not checked."""
+    if any(_backend.is_symbolic(v) for v in factors.values()):
+        return
+    given = ", ".join(f"{k} = {np.asarray(v).tolist()!r}" for k, v in factors.items())
+    reason = physical_violation(varied, f"variant {given} of {c.name}")
+    if reason is None or physical_violation(c) is not None:
+        return        # a set that breaks them as loaded is the file's problem (coefficients.check)
+    ranges = []
+    for key, value in factors.items():
+        if np.ndim(value) == 0:
+            low, high = _valid_range(c, factors, key, reference_n)
+            if math.isnan(low):
+                continue        # no value of this factor helps, the others as given
+            ranges.append(f"{key} in {_range_text(low, high)}")
+    hint = f"; expected {' and '.join(ranges)}" if ranges else ""
+    hint += " (each with the other factors as given)" if len(ranges) > 1 else ""
+    if not ranges:           # no one factor mends it: each one's range alone
+        alone = [f"{key} in {_range_text(*_valid_range(c, {key: 1.0}, key, reference_n))}"
+                 for key in factors]
+        hint = f"; expected factors that keep them (each alone: {', '.join(alone)})"
+    raise TyreError(f"{reason}{hint}")
+
+
+def _range_text(low, high) -> str:
+    opening = "(0" if low == 0 else f"[{low:.4g}"
+    return f"{opening}, {'inf)' if math.isinf(high) else f'{high:.4g}]'}"
+
+
+def _valid_range(c, factors, key, reference_n, span=1e6, steps=40):
+    """(low, high) of the factor ``key`` for which the variant keeps the laws' conditions, the
+    other factors as given: bisection in log(factor) from the nearest valid point (1, or the
+    given value) outwards to 1/span and span; 0 and inf where the condition never fails."""
+    def ok(value):
+        try:
+            trial = variant(c, None, reference_n, check=False, **{**factors, key: value})
+        except TyreError:
+            return False
+        return physical_violation(trial) is None
+
+    start = 1.0 if ok(1.0) else None
+    if start is None:
+        return math.nan, math.nan
+    bounds = []
+    for end, none in ((1.0 / span, 0.0), (span, math.inf)):
+        if ok(end):
+            bounds.append(none)
+            continue
+        good, bad = math.log(start), math.log(end)
+        for _ in range(steps):
+            middle = 0.5 * (good + bad)
+            good, bad = (middle, bad) if ok(math.exp(middle)) else (good, middle)
+        bounds.append(math.exp(good))
+    return bounds[0], bounds[1]
+
+
+# the coefficients of a characteristic a batch may vary (a variant's factors): all of them
+_BATCH_FIELDS = ("C",) + tuple(f"a{i}" for i in range(1, 14))
+
+
+def _batch_passes(c: MF87Coefficients) -> bool:
+    """True when every tyre of a batch passes what :func:`tyre.coefficients.check` asks of the
+    fields a batch varies (_BATCH_FIELDS), all tyres at once on arrays: C in range, the load laws'
+    D, BCD of their sign, B > 0 and E < 1 on check's load grid at zero and the largest camber,
+    and the peak slips of eq. (19) (peak_slip_violation). False: some tyre may fail (the caller
+    checks them one by one for the message)."""
+    v = c.validity
+    if not 0.0 <= v.load_min_n < v.load_max_n:
+        return False
+    loads = np.maximum(np.linspace(v.load_min_n, v.load_max_n, 41), 100.0)[:, None, None]
+    cambers = np.array([0.0, v.camber_max_rad])[None, :, None]
+    with np.errstate(all="ignore"):
+        for kind in CHARACTERISTICS:
+            char = getattr(c, kind)
+            if not np.all(np.asarray(char.C) > 0.0):
+                return False
+            B, C, D, E = _coefficients.load_laws(char, loads, 0.0 * cambers if
+                                                 kind == "brake_force" else cambers,
+                                                 _backend.NUMPY)[:4]
+            sign = -1.0 if kind == "aligning_torque" else 1.0
+            if not np.all((sign * D > 0) & (sign * B * C * D > 0) & (E < 1.0) & (B > 0)):
+                return False
+    if not (np.all(np.asarray(c.side_force.C) > 1.0) and np.all(np.asarray(c.brake_force.C) > 1.0)
+            and np.all(np.asarray(c.side_force.C) < 2.0)):
+        return False
+    lifted = np.asarray(_coefficients.LIFTED_WHEEL_LOADS_N, dtype=float)
+    peak_loads = np.concatenate([lifted, np.linspace(100.0, v.load_max_n, 41)])
+    return _coefficients.peak_slip_violation(c, peak_loads[:, None, None], cambers) is None
 
 
 def _check_batch(c: MF87Coefficients, where: str) -> None:
-    """coefficients.check for a scalar set; for a batch, each tyre of the batch in turn."""
+    """coefficients.check for a scalar set; for a batch, its first tyre (the fields every tyre
+    shares) and all tyres at once on arrays (:func:`_batch_passes`), and only when that finds a
+    fault each tyre in turn, so that the message names the first tyre that fails."""
     fields = [(kind, getattr(c, kind)) for kind in CHARACTERISTICS]
-    sizes = {np.size(getattr(ch, k)) for _, ch in fields
-             for k in ("C", "a1", "a2", "a3", "a4", "a5", "a6", "a7", "a8")}
+    sizes = {np.size(getattr(ch, k)) for _, ch in fields for k in _BATCH_FIELDS}
     size = max(sizes)
     if size == 1:
         _coefficients.check(c, where)
         return
-    for i in range(size):
+    first = range(1) if _batch_passes(c) else range(size)
+    for i in first:
         def pick(ch):
             return dataclasses.replace(ch, **{
-                k: float(np.broadcast_to(getattr(ch, k), (size,))[i])
-                for k in ("C", "a1", "a2", "a3", "a4", "a5", "a6", "a7", "a8")})
+                k: float(np.broadcast_to(getattr(ch, k), (size,))[i]) for k in _BATCH_FIELDS})
         single = c.replace(side_force=pick(c.side_force), brake_force=pick(c.brake_force),
                            aligning_torque=pick(c.aligning_torque))
         _coefficients.check(single, f"{where} (tyre {i} of the batch)")

@@ -53,6 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tyre import backend as _backend
+from tyre.typing import ArrayLike
 
 from vehicle import brakes as _brakes
 from vehicle import driveline as _driveline
@@ -72,13 +73,13 @@ COMMAND_NAMES = ("steer_angle_rad", "rear_steer_angle_rad", "longitudinal_force_
 class DriverCommand:
     """The driver's command (module docstring); SI, every field additive, default 0."""
 
-    steer_angle_rad: object = 0.0
-    rear_steer_angle_rad: object = 0.0
-    longitudinal_force_n: object = 0.0
-    deceleration_m_s2: object = 0.0
-    brake_pressure_bar: object = 0.0
-    drive_torque_n_m: object = 0.0
-    lift_off: object = 0.0
+    steer_angle_rad: ArrayLike = 0.0
+    rear_steer_angle_rad: ArrayLike = 0.0
+    longitudinal_force_n: ArrayLike = 0.0
+    deceleration_m_s2: ArrayLike = 0.0
+    brake_pressure_bar: ArrayLike = 0.0
+    drive_torque_n_m: ArrayLike = 0.0
+    lift_off: ArrayLike = 0.0
 
     def values(self) -> list:
         """The fields in the order of COMMAND_NAMES."""

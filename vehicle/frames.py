@@ -18,8 +18,16 @@ from __future__ import annotations
 
 import importlib
 from typing import Any, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas
+    from typing_extensions import TypeIs
+    import xarray
+
+    from vehicle.simulate import BatchResult, SimulationResult
 
 __all__ = ["require", "to_pandas", "to_xarray", "simulation_columns", "batch_columns"]
 
@@ -41,12 +49,12 @@ def require(module: str, purpose: str | None = None) -> Any:
             f"(or pip install {module.split('.')[0]})", name=module) from None
 
 
-def _is_batch(result) -> bool:
+def _is_batch(result: SimulationResult | BatchResult) -> TypeIs[BatchResult]:
     return hasattr(result, "failed") and hasattr(result, "final_state") and \
         not callable(getattr(result, "final_state"))
 
 
-def simulation_columns(result) -> dict[str, np.ndarray]:
+def simulation_columns(result: SimulationResult) -> dict[str, np.ndarray]:
     """time_s, then every state, input and output of a SimulationResult, as 1-D arrays."""
     if hasattr(result, "to_columns"):
         return dict(result.to_columns())
@@ -57,7 +65,8 @@ def simulation_columns(result) -> dict[str, np.ndarray]:
     return columns
 
 
-def batch_columns(result, cases: Mapping[str, Any] | None = None) -> dict[str, np.ndarray]:
+def batch_columns(result: BatchResult,
+                  cases: Mapping[str, Any] | None = None) -> dict[str, np.ndarray]:
     """Long (tidy) columns of a BatchResult: ``case`` (0..M-1), the ``cases`` values given
     (name -> (M,) values, e.g. the swept speeds), ``time_s``, then every state, input and
     output; N*M rows, case by case."""
@@ -86,7 +95,8 @@ def batch_columns(result, cases: Mapping[str, Any] | None = None) -> dict[str, n
     return columns
 
 
-def to_pandas(result, cases: Mapping[str, Any] | None = None):
+def to_pandas(result: SimulationResult | BatchResult,
+              cases: Mapping[str, Any] | None = None) -> pandas.DataFrame:
     """A DataFrame of a SimulationResult (one row per sample) or of a BatchResult (long format:
     one row per sample and case, see :func:`batch_columns`)."""
     pd = require("pandas", "to_pandas() needs pandas")
@@ -97,7 +107,8 @@ def to_pandas(result, cases: Mapping[str, Any] | None = None):
     return pd.DataFrame(simulation_columns(result))
 
 
-def to_xarray(result, cases: Mapping[str, Any] | None = None):
+def to_xarray(result: SimulationResult | BatchResult,
+              cases: Mapping[str, Any] | None = None) -> xarray.Dataset:
     """An xarray Dataset: every state, input and output over dims ``time_s`` (and ``case`` for a
     BatchResult, with the ``cases`` values as coordinates along it, and ``failed``)."""
     xr = require("xarray", "to_xarray() needs xarray")
@@ -109,7 +120,7 @@ def to_xarray(result, cases: Mapping[str, Any] | None = None):
                           coords={"time_s": t}, attrs={"model": str(result.model)})
     first = next(iter(result.states.values()))
     m = np.asarray(first).shape[1] if np.ndim(first) == 2 else 1
-    variables = {}
+    variables: dict[str, Any] = {}
     for group in (result.states, result.inputs, result.outputs):
         for name, values in group.items():
             array = np.asarray(values)

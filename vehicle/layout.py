@@ -13,6 +13,9 @@ and an AttributeError, so ``hasattr`` keeps working).
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
+from typing import Any
+
 import numpy as np
 
 from vehicle.errors import VehicleError
@@ -28,7 +31,11 @@ class Layout:
     Each name is also an instance attribute holding its position (a plain attribute lookup:
     cheap enough for the models' equations, which read every state by name)."""
 
-    def __init__(self, names, what: str = "entry"):
+    names: tuple[str, ...]
+    what: str
+    _position: dict[str, int]
+
+    def __init__(self, names: Iterable[str], what: str = "entry"):
         names = tuple(names)
         if len(set(names)) != len(names):
             raise VehicleError(f"{what} names {names} are not unique")
@@ -86,14 +93,14 @@ class Layout:
         """The positions of several names, in the order given."""
         return tuple(self.index(name) for name in names)
 
-    def vector(self, **values) -> np.ndarray:
+    def vector(self, **values: float) -> np.ndarray:
         """A float vector (len,) from named values; the entries not named are 0."""
         x = np.zeros(len(self.names))
         for name, value in values.items():
             x[self.index(name)] = value
         return x
 
-    def ordered(self, **values) -> list:
+    def ordered(self, **values: Any) -> list:
         """The values as a list in layout order (floats, arrays or CasADi expressions); every
         name of the layout must be given exactly once."""
         if len(values) == len(self.names):
@@ -108,7 +115,7 @@ class Layout:
             raise VehicleError(f"{self.what} values missing for {missing}")
         return [values[name] for name in self.names]
 
-    def select(self, vector, *names: str) -> list:
+    def select(self, vector: Sequence | Any, *names: str) -> list:
         """The entries of ``vector`` (a sequence, array or CasADi vector) at the named
         positions, as a list."""
         try:

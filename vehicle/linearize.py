@@ -15,16 +15,22 @@ scan over many operating points calls :func:`linearize` at each point.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import casadi as ca
 import control
 import numpy as np
 
 from vehicle.errors import VehicleError
 
+if TYPE_CHECKING:
+    from vehicle.model import Model
+
 MAX_CACHED_OUTPUT_LISTS = 8
 
 
-def jacobian_function(model, outputs=()) -> ca.Function:
+def jacobian_function(model: Model, outputs: Sequence[str] = ()) -> ca.Function:
     """casadi.Function("linearisation", [x, u], [A, B, C, D]): A = d rhs/dx, B = d rhs/du (full
     size), C = dy/dx, D = dy/du for y the named outputs (states or model.outputs() signals);
     cached per model and output list."""
@@ -67,14 +73,16 @@ def _point(model, x0, u0):
     return x0, u0
 
 
-def jacobians(model, x0, u0):
+def jacobians(model: Model, x0: np.ndarray, u0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(A, B) = (d rhs/dx, d rhs/du) at (x0, u0), full size, from CasADi's exact jacobian."""
     x0, u0 = _point(model, x0, u0)
     A, B, _, _ = jacobian_function(model)(x0, u0)
     return np.array(A), np.array(B)
 
 
-def linearize(model, x0, u0, states=None, inputs=None, outputs=None) -> control.StateSpace:
+def linearize(model: Model, x0: np.ndarray, u0: np.ndarray,
+              states: Sequence[str] | None = None, inputs: Sequence[str] | None = None,
+              outputs: Sequence[str] | None = None) -> control.StateSpace:
     """The linearisation dx = A dx + B du, y = C dx + D du at (x0, u0) as a StateSpace.
 
     states / inputs: names from model.state_names / model.input_names (default: the dynamic

@@ -61,11 +61,14 @@ chassis (``params.rigid()``) leaves all of it out and evaluates exactly as befor
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tyre import backend as _backend
+from tyre.typing import ArrayLike, Backend
 
 from vehicle import suspension as sus
 from vehicle.constants import GRAVITY_M_S2
@@ -75,7 +78,12 @@ from vehicle.layout import Layout
 try:
     import casadi as _ca
 except ImportError:  # pragma: no cover
-    _ca = None
+    _ca = None  # type: ignore[assignment]
+
+if TYPE_CHECKING:
+    import casadi
+
+    from vehicle.parameters import VehicleParameters
 
 
 def tyres_backend(*tyres):
@@ -248,14 +256,15 @@ class Model:
     input_names: tuple
     path_state_names = ("x_m", "y_m", "yaw_angle_rad")
 
-    def __init__(self, params):
+    def __init__(self, params: VehicleParameters):
         self.params = params
         self._coefficient_backend = tyres_backend(params.tyre_front, params.tyre_rear)
         # array or symbolic coefficients: never the math path
         self._array_tyres = self._coefficient_backend is not _backend.MATH
-        sizes = [t.batch_size for t in (params.tyre_front, params.tyre_rear) if t.is_batch]
+        sizes = [t.batch_size for t in (params.tyre_front, params.tyre_rear)
+                 if t.batch_size is not None]
         self._tyre_batch_size = max(sizes) if sizes else None
-        self._casadi_function = None
+        self._casadi_function: casadi.Function | None = None
         self.states = Layout(self.state_names, "state")
         self.inputs = Layout(self.input_names, "input")
         self.dynamic_states = Layout(self.dynamic_state_names, "dynamic state")
@@ -285,7 +294,7 @@ class Model:
         return self._coefficient_backend is _backend.NUMPY
 
     @property
-    def tyre_batch_size(self):
+    def tyre_batch_size(self) -> int | None:
         """M when the tyres hold arrays of M coefficients, else None."""
         return self._tyre_batch_size
 
@@ -293,8 +302,9 @@ class Model:
         return f"<{type(self).__name__} {self.name!r} of {self.params.name!r}>"
 
     # ------------------------------------------------------------------ dispatch
-    def evaluate(self, xs, us, bk, *, outputs=False, stiffness=False, wheel_loads=None,
-                 load_iterations=None) -> Evaluation:
+    def evaluate(self, xs: Sequence, us: Sequence, bk: Backend, *, outputs: bool = False,
+                 stiffness: bool = False, wheel_loads: Sequence | None = None,
+                 load_iterations: int | None = None) -> Evaluation:
         """The model's equations (see the class docstring); implemented by each model."""
         raise NotImplementedError
 
@@ -324,12 +334,13 @@ class Model:
             return xa.tolist(), ua.tolist(), _backend.MATH, lambda parts: np.array(parts)
         return list(xa), list(ua), _backend.NUMPY, _stack
 
-    def rhs(self, x, u):
+    def rhs(self, x: ArrayLike, u: ArrayLike) -> ArrayLike:
         """dx/dt for states x and inputs u (see the module docstring for the accepted kinds)."""
         xs, us, bk, pack = self._unpack(x, u)
         return pack(self.evaluate(xs, us, bk).derivative)
 
-    def rhs_and_jacobian_estimate(self, x, u):
+    def rhs_and_jacobian_estimate(self, x: ArrayLike, u: ArrayLike
+                                  ) -> tuple[ArrayLike, list | None]:
         """(dx/dt, entries): entries a list of (row, column, value) of a sparse estimate of the
         jacobian (repeated positions add up), used by the batch integrator's linearly implicit
         steps (see vehicle.simulate); values broadcast like the states."""
@@ -340,7 +351,9 @@ class Model:
     # models whose load-transfer loop takes a warm start (batch_stage's wheel_loads)
     supports_warm_start = False
 
-    def batch_stage(self, x, u, jacobian=False, wheel_loads=None, load_iterations=None):
+    def batch_stage(self, x: ArrayLike, u: ArrayLike, jacobian: bool = False,
+                    wheel_loads: Sequence | None = None, load_iterations: int | None = None
+                    ) -> tuple[ArrayLike, list | None, list | None]:
         """One stage of the batch integrator: (dx/dt, jacobian entries or None, wheel loads).
 
         With wheel_loads (the loads this method returned at a nearby state, e.g. the previous
@@ -353,10 +366,11 @@ class Model:
                           load_iterations=load_iterations)
         return pack(q.derivative), q.jacobian_entries, q.wheel_loads
 
-    def outputs(self, x, u) -> dict:
+    def outputs(self, x: ArrayLike, u: ArrayLike) -> dict:
         """Named signals (SI; the unit is in each name) for states x and inputs u."""
         xs, us, bk, pack = self._unpack(x, u)
         out = self.evaluate(xs, us, bk, outputs=True).outputs
+        assert out is not None      # asked for (the model contract)
         if bk is _backend.MATH:
             return {k: float(v) for k, v in out.items()}
         if bk is _backend.NUMPY:
@@ -365,7 +379,7 @@ class Model:
                     for k, v in out.items()}
         return out
 
-    def casadi_rhs(self):
+    def casadi_rhs(self) -> casadi.Function:
         """casadi.Function("rhs", [x, u], [dx]) on SX symbols (built once, cached)."""
         if self._casadi_function is None:
             if self.tyres_are_batch:
@@ -377,7 +391,8 @@ class Model:
                                                  ["dx"])
         return self._casadi_function
 
-    def casadi_outputs(self, names=None):
+    def casadi_outputs(self, names: Sequence[str] | None = None
+                       ) -> tuple[casadi.Function, tuple[str, ...]]:
         """casadi.Function("outputs", [x, u], [y]) stacking the named outputs (all if None)."""
         x = _ca.SX.sym("x", self.n_states)
         u = _ca.SX.sym("u", self.n_inputs)
@@ -397,8 +412,15 @@ class Model:
         centre (params.steering.ratio)."""
         return self.params.steering.ratio
 
-    def control_steering_wheel(self, steering_wheel_angle, longitudinal_force,
-                               rear_steer_angle=0.0):
+    def control(self, steer_angle: ArrayLike, longitudinal_force: ArrayLike,
+                rear_steer_angle: ArrayLike = 0.0) -> ArrayLike:
+        """u from the steer input [rad] (steering-wheel angle on the road-wheel basis), the
+        longitudinal force command [N] and the rear steer [rad]; implemented by each model."""
+        raise NotImplementedError
+
+    def control_steering_wheel(self, steering_wheel_angle: ArrayLike,
+                               longitudinal_force: ArrayLike,
+                               rear_steer_angle: ArrayLike = 0.0) -> ArrayLike:
         """u from the steering-wheel angle delta_H [rad] (as ISO 4138, ISO 7401 and FMVSS 126
         specify their inputs), the longitudinal force [N] and the rear steer [rad]:
         ``control(delta_H / i, ...)``. The input steer_angle_rad is the steering-wheel angle
@@ -411,7 +433,8 @@ class Model:
         return self.control(steering_wheel_angle / ratio, longitudinal_force, rear_steer_angle)
 
     # ------------------------------------------------------------------ operating points
-    def kinematic_state(self, speed_m_s, yaw_rate_rad_s=0.0) -> np.ndarray:
+    def kinematic_state(self, speed_m_s: ArrayLike, yaw_rate_rad_s: ArrayLike = 0.0
+                        ) -> np.ndarray:
         """The state (n,) or (n, M) of the vehicle rolling without slip at forward speed
         speed_m_s [m/s] and yaw rate [rad/s] (path states 0): a guess for the solvers."""
         speed, yaw_rate = np.broadcast_arrays(np.asarray(speed_m_s, dtype=float),
@@ -421,7 +444,8 @@ class Model:
         x[self.states.yaw_rate_rad_s] = yaw_rate
         return x
 
-    def steady_cornering(self, speed_m_s, steer_angle_rad, rear_steer_angle_rad=0.0):
+    def steady_cornering(self, speed_m_s: float, steer_angle_rad: float,
+                         rear_steer_angle_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(x0, u0): steady cornering at forward speed speed_m_s [m/s] (vx held) and steer
         [rad]: every dynamic state's derivative zero, solved for the other dynamic states and
         the longitudinal force command that holds the speed (vehicle.steady_state, mode
@@ -434,7 +458,7 @@ class Model:
         return state.x, state.u
 
     # ------------------------------------------------------------------ helpers
-    def state_vector(self, **values) -> np.ndarray:
+    def state_vector(self, **values: float) -> np.ndarray:
         """A state vector from named values (missing ones are 0)."""
         return self.states.vector(**values)
 
@@ -936,12 +960,15 @@ class SteerLoop:
     (:func:`solve_wheel_loads`) to the next.
 
     commanded_cs: (cos, sin) of each wheel's commanded steer; hubs: each wheel's hub velocity
-    (x, y) in body axes [m/s]; start: the warm start's corrections (or None). Per tyre
+    (x, y) in body axes [m/s]; start: the warm start's corrections (or None); lag: the
+    transient tyre's :class:`vehicle.relaxation.WheelLags` (or None): the tyre then answers a
+    steer change only by the low-speed weight W (its slip is alpha' + W (alpha - alpha')), so
+    the loop's slopes (the directions) and its start take W and the lagged slips. Per tyre
     evaluation: :meth:`frames` gives the wheels' steer (cos, sin) with the next correction,
     :meth:`load_solve_forces` records the forces and gives the body forces of the next step
     to the load solve."""
 
-    def __init__(self, chassis, commanded_cs, hubs, low_speed_m_s, bk, start=None):
+    def __init__(self, chassis, commanded_cs, hubs, low_speed_m_s, bk, start=None, lag=None):
         self.chassis, self.commanded_cs, self.bk = chassis, commanded_cs, bk
         self.steer = self.forces = self.ratios = None
         self.start = start
@@ -954,16 +981,21 @@ class SteerLoop:
             self.directions = chassis.directions(frame_x, low_speed_m_s, bk)
             self.kinematic = [-frame_y[i] / slip_speed(frame_x[i], low_speed_m_s, bk)
                               for i in range(4)]
+            if lag is not None:     # the tyre's slip: alpha' + W (alpha - alpha')
+                w = lag.weights
+                self.directions = [w[i] * self.directions[i] for i in range(4)]
+                self.kinematic = lag.tyre_slips(self.kinematic, self.kinematic)[1]
 
     @classmethod
-    def started(cls, chassis, commanded_cs, hubs, low_speed_m_s, bk, warm):
+    def started(cls, chassis, commanded_cs, hubs, low_speed_m_s, bk, warm, lag=None):
         """(loop, start loads or None, warm accelerations or None) from an evaluation's
         ``wheel_loads`` argument: the loads alone, or a chassis's warm start (:func:`warm_start`:
         loads, accelerations and steer corrections)."""
         start = accelerations = None
         if warm is not None and len(warm) > 4:
             warm, accelerations, start = split_warm_start(warm)
-        return cls(chassis, commanded_cs, hubs, low_speed_m_s, bk, start), warm, accelerations
+        return (cls(chassis, commanded_cs, hubs, low_speed_m_s, bk, start, lag), warm,
+                accelerations)
 
     def frames(self, roll_angle_rad, cambers, loads):
         """(cos, sin) of each wheel's steer for this evaluation: the commanded steer turned by

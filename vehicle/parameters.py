@@ -28,6 +28,15 @@ estimate is then named in ``sources``):
 with a rigid chassis and a rigid steering of the same ratio (the models before issue 12), and
 ``p.replace(**{"chassis.front.roll_steer_deg_per_deg": 0.12})`` changes one coefficient
 (:func:`quantity_names` lists every numeric path).
+
+Tyres per corner. ``p.corner_tyres`` is (front left, front right, rear left, rear right), each
+axle's tyre ``mounted_on`` its side: a .tir tyre measured on one side (TYRESIDE) is mirrored on
+the other, as MF-Tyre does (:mod:`tyre.mf6_tyre`); a tyre without a side (the 1987 sets) is the
+same object on both. The wheel radius: when a tyre's data give an effective rolling radius (a
+.tir file) that differs from ``wheel_radius_m`` by more than :data:`WHEEL_RADIUS_TOLERANCE` (5 %)
+at the static wheel load, loading and every validated copy warn (:class:`WheelRadiusWarning`,
+naming both values and the file): the model's wheel speeds and slip ratios use
+``wheel_radius_m``.
 """
 
 from __future__ import annotations
@@ -36,10 +45,13 @@ from tyre.files import read_toml
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import tyre
+from tyre.typing import ArrayLike
 
 from vehicle import steering as _steering
 from vehicle import suspension as _suspension
@@ -50,6 +62,11 @@ DATA = Path(__file__).parent / "data"
 DRIVE_LAYOUTS = ("front", "rear", "all")
 WIDTH_BEYOND_TRACK_M = 0.25   # estimate: overall width = widest track + this
 OVERHANGS_M = 1.9             # estimate: overall length = wheelbase + this
+WHEEL_RADIUS_TOLERANCE = 0.05  # |wheel_radius_m / tyre's rolling radius - 1| above this warns
+
+
+class WheelRadiusWarning(UserWarning):
+    """The vehicle's wheel radius and its tyre file's rolling radius differ by more than 5 %."""
 
 
 @dataclass(frozen=True)
@@ -154,8 +171,21 @@ class VehicleParameters:
     def source_of(self, key: str) -> str:
         return dict(self.sources).get(key, "")
 
+    @property
+    def corner_tyres(self) -> tuple:
+        """(front left, front right, rear left, rear right): each axle's tyre mounted on its
+        side (:meth:`tyre.Tyre.mounted_on`; module docstring). The same object where no
+        mirroring is needed, so ``corner_tyres[0] is corner_tyres[1]`` for a tyre without side."""
+        cached = self.__dict__.get("_corner_tyres")
+        if cached is None or cached[0] is not self.tyre_front or cached[1] is not self.tyre_rear:
+            tyres = tuple(t.mounted_on(side) for t in (self.tyre_front, self.tyre_rear)
+                          for side in ("left", "right"))
+            cached = (self.tyre_front, self.tyre_rear, tyres)
+            self.__dict__["_corner_tyres"] = cached
+        return cached[2]
+
     # ------------------------------------------------------------------ copies
-    def replace(self, **changes) -> "VehicleParameters":
+    def replace(self, **changes: Any) -> "VehicleParameters":
         """A validated copy with some fields replaced (tyres may be names, paths or Tyre objects).
 
         A chassis or steering coefficient is named by its dotted path (``**{"chassis.front.
@@ -192,7 +222,8 @@ class VehicleParameters:
         closed-form checks."""
         return self.replace(chassis=self.chassis.rigid(), steering=self.steering.rigid())
 
-    def with_tyres(self, front=None, rear=None) -> "VehicleParameters":
+    def with_tyres(self, front: tyre.Tyre | str | Path | None = None,
+                   rear: tyre.Tyre | str | Path | None = None) -> "VehicleParameters":
         """A copy with other tyres: each a shipped name, a coefficient file path or a tyre.Tyre."""
         changes = {}
         if front is not None:
@@ -201,7 +232,7 @@ class VehicleParameters:
             changes["tyre_rear"] = rear
         return self.replace(**changes)
 
-    def check_steer(self, steer_angle_rad) -> None:
+    def check_steer(self, steer_angle_rad: ArrayLike) -> None:
         """Raise VehicleError if a numeric road-wheel steer angle exceeds ``max_steer_rad``."""
         import numpy as np
         values = np.abs(np.asarray(steer_angle_rad, dtype=float))
@@ -301,6 +332,46 @@ def validate(p: VehicleParameters, where: str) -> None:
                 f"cg_to_front_axle_m = {p.cg_to_front_axle_m!r}, wheelbase_m = {p.wheelbase_m!r}) "
                 f"is outside the load range of tyre_{axle} {t.name!r}; expected "
                 f"[{low:g}, {high:g}] N")
+        _check_wheel_radius(p, axle, t, load, where)
+
+
+def wheel_radius_mismatch(p: VehicleParameters, t, load_n: float):
+    """(relative difference, the tyre's effective rolling radius [m]) of ``wheel_radius_m``
+    against a tyre's rolling radius at ``load_n`` [N], or None when the tyre gives none (the
+    1987 sets) or holds a batch or symbols."""
+    if t.is_batch or t.backend().name == "casadi":
+        return None
+    radius = t.effective_rolling_radius(load_n)
+    if radius is None:
+        return None
+    radius = float(radius)
+    return abs(p.wheel_radius_m - radius) / radius, radius
+
+
+def _check_wheel_radius(p: VehicleParameters, axle: str, t, load_n: float, where: str) -> None:
+    """WheelRadiusWarning when wheel_radius_m and the tyre file's rolling radius differ > 5 %."""
+    found = wheel_radius_mismatch(p, t, load_n)
+    if found is None or not found[0] > WHEEL_RADIUS_TOLERANCE:
+        return
+    difference, radius = found
+    unloaded = (f", UNLOADED_RADIUS {t.unloaded_radius_m:.4g} m"
+                if t.unloaded_radius_m is not None else "")
+    warnings.warn(WheelRadiusWarning(
+        f"{where}: wheel_radius_m = {p.wheel_radius_m:.4g} m differs by {100 * difference:.1f} % "
+        f"from the effective rolling radius {radius:.4g} m (at the static {axle} wheel load "
+        f"{load_n:.0f} N{unloaded}) of tyre_{axle} {t.source or t.name}; expected within "
+        f"{100 * WHEEL_RADIUS_TOLERANCE:g} % (the wheel speeds and slip ratios use "
+        f"wheel_radius_m)"), stacklevel=_outside_this_package())
+
+
+def _outside_this_package() -> int:
+    """The stacklevel of the first caller outside vehicle/ (the user's line, in a warning)."""
+    import sys
+    here = str(Path(__file__).resolve().parent)
+    frame, level = sys._getframe(1), 1
+    while frame.f_back is not None and frame.f_code.co_filename.startswith(here):
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 # ---------------------------------------------------------------------- files
@@ -339,7 +410,7 @@ def from_dict(data: dict, where: str = "<dict>", folder: Path | None = None) -> 
     template = data.get("template", "planar_vehicle")
     if template != "planar_vehicle":
         raise VehicleError(f"{where}: template = {template!r}; expected \"planar_vehicle\"")
-    values = {}
+    values: dict[str, Any] = {}
     sources = data.get("sources", {})
     if not isinstance(sources, dict):
         raise VehicleError(f"{where}: sources must be a table of key = \"source text\"")
@@ -428,7 +499,7 @@ def _with_paths(p: VehicleParameters, dotted: dict, where: str) -> dict:
     """{"chassis": ..., "steering": ...} with the dotted-path changes applied."""
     known = set(quantity_names())
     chassis, steering = p.chassis, p.steering
-    axles = {}
+    axles: dict[str, dict[str, Any]] = {}
     for key, value in dotted.items():
         if key not in known or "." not in key:
             raise VehicleError(f"{where}: unknown parameter {key!r}; expected one of "
@@ -441,8 +512,8 @@ def _with_paths(p: VehicleParameters, dotted: dict, where: str) -> dict:
         else:
             chassis = dataclasses.replace(chassis, **{parts[1]: value})
     for axle, changes in axles.items():
-        chassis = dataclasses.replace(chassis, **{axle: dataclasses.replace(
-            chassis.axle(axle), **changes)})
+        replaced: dict[str, Any] = {axle: dataclasses.replace(chassis.axle(axle), **changes)}
+        chassis = dataclasses.replace(chassis, **replaced)
     return {"chassis": chassis, "steering": steering}
 
 
@@ -475,7 +546,7 @@ def shipped() -> list[str]:
     return sorted(p.stem for p in DATA.glob("*.toml"))
 
 
-def load(name_or_path) -> VehicleParameters:
+def load(name_or_path: VehicleParameters | str | Path) -> VehicleParameters:
     """A shipped vehicle by name ("midsize_sedan") or a vehicle file (.toml) by path."""
     if isinstance(name_or_path, VehicleParameters):
         return name_or_path

@@ -40,12 +40,21 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy.integrate import OdeSolver, solve_ivp
 
 from vehicle.errors import VehicleError
 from vehicle.batch_linear import linear_solver as _linear_solver
+
+if TYPE_CHECKING:
+    import pandas
+    from matplotlib.axes import Axes
+
+    from vehicle.model import Model
 
 GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
 
@@ -84,11 +93,20 @@ class SimulationResult:
                     columns[name] = np.asarray(values)
         return columns
 
-    def to_pandas(self):
+    def to_pandas(self) -> pandas.DataFrame:
         """A pandas DataFrame: time_s, every state, input and output (pip install
         'magic-formula-vd[pandas]'; vehicle.frames)."""
         from vehicle import frames
         return frames.to_pandas(self)
+
+    def plot(self, ax: Axes | None = None, names: Sequence[str] | None = None,
+             **kwargs: Any) -> np.ndarray:
+        """Time histories against t, python-control style: by default yaw rate, lateral
+        acceleration, sideslip and speed, one axes per unit (angles in degrees); with ``ax=``
+        all on that Axes. ``names``: any state, input or output names. Returns the axes array;
+        ``kwargs`` go to ``Axes.plot`` (``degrees=False`` keeps radians). vehicle.plots."""
+        from vehicle import plots
+        return plots.simulation(self, ax=ax, names=names, **kwargs)
 
 
 @dataclass
@@ -96,7 +114,7 @@ class BatchResult:
     """Time histories of M vehicles: t (N,), states / inputs name -> (N, M) arrays; outputs are
     computed on first access (vectorised over all cases)."""
 
-    model_object: object = field(repr=False)
+    model_object: Model = field(repr=False)
     t: np.ndarray
     states: dict
     inputs: dict
@@ -129,11 +147,22 @@ class BatchResult:
     def success(self) -> bool:
         return self.status == "success"
 
-    def to_pandas(self, cases=None):
+    def to_pandas(self, cases: Mapping[str, Any] | None = None) -> pandas.DataFrame:
         """Long format: case, the cases= values (name -> (M,)), time_s, every state, input,
         output (vehicle.frames)."""
         from vehicle import frames
         return frames.to_pandas(self, cases)
+
+    def plot(self, ax: Axes | None = None, names: Sequence[str] | None = None,
+             cases: Sequence[Any] | Mapping[str, Any] | None = None,
+             max_cases: int | None = None, **kwargs: Any) -> np.ndarray:
+        """As :meth:`SimulationResult.plot`, one line per case (a colour per case on every
+        axes); ``cases``: a label per case or name -> (M,) values, as for :meth:`to_pandas`;
+        at most ``max_cases`` (default vehicle.plots.MAX_CASES) cases drawn, with a note
+        saying so. vehicle.plots.batch."""
+        from vehicle import plots
+        return plots.batch(self, ax=ax, names=names, cases=cases, max_cases=max_cases,
+                           **kwargs)
 
 
 class _Abort(Exception):
@@ -215,8 +244,11 @@ def _failed(model, message, t=None, x=None, u=None, evaluations=0, wall=0.0):
                             wall)
 
 
-def simulate(model, x0, t_end, controller, method="LSODA", rtol=1e-8, atol=1e-8,
-             max_step=np.inf, t_eval=None, output_dt=0.01) -> SimulationResult:
+def simulate(model: Model, x0: np.ndarray, t_end: float,
+             controller: Callable[[float, np.ndarray], npt.ArrayLike] | npt.ArrayLike,
+             method: str = "LSODA", rtol: float = 1e-8, atol: float = 1e-8,
+             max_step: float = np.inf, t_eval: npt.ArrayLike | None = None,
+             output_dt: float = 0.01) -> SimulationResult:
     """Integrate one vehicle from x0 over [0, t_end] with scipy.integrate.solve_ivp.
 
     controller(t, x) -> u (numpy, shape (m,)) or a constant input array. t_eval defaults to a
@@ -294,9 +326,11 @@ BATCH_BACKENDS = ("auto", "numpy", "compiled")
 AUTO_COMPILE_MIN_CASE_STEPS = 200_000
 
 
-def simulate_batch(model, x0, t_end, dt, controller, method="ros2", save_every=1,
-                   warm_start_loads=False, backend="auto", input_steps=None,
-                   threads=None) -> BatchResult:
+def simulate_batch(model: Model, x0: np.ndarray, t_end: float, dt: float,
+                   controller: Callable[[float, np.ndarray], npt.ArrayLike] | npt.ArrayLike | None,
+                   method: str = "ros2", save_every: int = 1, warm_start_loads: bool = False,
+                   backend: str = "auto", input_steps: np.ndarray | None = None,
+                   threads: int | None = None) -> BatchResult:
     """Advance M vehicles (x0: (n, M)) with a fixed step dt [s] to t_end [s].
 
     controller(t, X) -> U with X (n, M) and U (m, M) or (m,), or a constant input array; or
@@ -551,8 +585,11 @@ def _casadi_step(model, solver, rtol, atol, options):
     return cache[key]
 
 
-def simulate_casadi(model, x0, t_grid, controller=None, u_grid=None, solver="cvodes",
-                    rtol=1e-10, atol=1e-10, options=None) -> SimulationResult:
+def simulate_casadi(model: Model, x0: np.ndarray, t_grid: npt.ArrayLike,
+                    controller: Callable[[float, np.ndarray], npt.ArrayLike] | None = None,
+                    u_grid: np.ndarray | None = None, solver: str = "cvodes",
+                    rtol: float = 1e-10, atol: float = 1e-10,
+                    options: dict[str, Any] | None = None) -> SimulationResult:
     """Integrate with a CasADi integrator (cvodes or idas) over t_grid [s].
 
     Either u_grid (m, N-1) or (m, N) — inputs held over each interval, the whole grid run in one

@@ -43,6 +43,11 @@ tyre, a command beyond the peak ending at the peak's slip). The tyre's
 cornering the delivered longitudinal force falls below the command and the side force is reduced,
 as the paper's combined model prescribes for a given slip ratio. Outputs report both.
 
+**Transient tyre** (``relaxation="on"``, nonlinear model only; vehicle.relaxation): each tyre's
+lagged slips ``kappa_lag_*``, ``alpha_lag_*_rad`` are states, first-order lags over the tyre's
+relaxation lengths of its slip angle and of the slip ratio that gives its share of the command;
+the tyre is evaluated at them (the kinematic slips below 1 m/s), so its forces lag by sigma/V.
+
 ``aligning_torque`` (default: True for the nonlinear model, False for the linear one) adds the
 tyres' aligning torques to the yaw moment and to the compliance steer (the linear model:
 Mz = N alpha with the tyre pair's aligning stiffness N at zero slip).
@@ -61,10 +66,14 @@ K = m/L (b/C_af - a/C_ar) (understeer gradient, rad per m/s^2).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 from scipy import optimize
 
 from tyre import backend as _backend
+from tyre.typing import ArrayLike, Backend
 
 from vehicle import suspension as sus
 from vehicle.errors import VehicleError
@@ -73,6 +82,10 @@ from vehicle.model import (LOOP_ACCELERATION_LIMIT_M_S2, ROLL_STATES, CornerChas
                            check_speed, cos_sin, derivative_at_zero, is_zero, named_outputs,
                            path_rates, roll_dynamics, slip_speed, solve_wheel_loads, warm_start,
                            wheel_sum)
+from vehicle.relaxation import LAG_STATES, WheelLags, check_model, with_lag_states
+
+if TYPE_CHECKING:
+    from vehicle.parameters import VehicleParameters
 
 CORNERS = ("fl", "fr", "rl", "rr")
 
@@ -80,16 +93,24 @@ CORNERS = ("fl", "fr", "rl", "rr")
 class SingleTrack(Model):
     """Single-track model (see the module docstring). Build it with :func:`single_track`."""
 
-    state_names = ("vx_m_s", "vy_m_s", "yaw_rate_rad_s", "x_m", "y_m", "yaw_angle_rad")
+    state_names: tuple[str, ...] = ("vx_m_s", "vy_m_s", "yaw_rate_rad_s", "x_m", "y_m",
+                                    "yaw_angle_rad")
     input_names = ("steer_angle_rad", "longitudinal_force_n")
 
-    def __init__(self, params, linear=False, low_speed_m_s=0.5, load_transfer=True,
-                 load_transfer_iterations=2, aligning_torque=None, lateral_load_transfer=True,
-                 roll="quasi_static"):
+    def __init__(self, params: VehicleParameters, linear: bool = False,
+                 low_speed_m_s: float = 0.5, load_transfer: bool = True,
+                 load_transfer_iterations: int = 2, aligning_torque: bool | None = None,
+                 lateral_load_transfer: bool = True, roll: str = "quasi_static",
+                 relaxation: str = "off"):
         roll = check_roll_model(roll, params)
-        if roll == "dynamic":
-            self.state_names = ("vx_m_s", "vy_m_s", "yaw_rate_rad_s", *ROLL_STATES, "x_m",
-                                "y_m", "yaw_angle_rad")
+        self.relaxation = check_model(relaxation)
+        if self.relaxation == "on" and linear:
+            raise VehicleError("relaxation = 'on' needs the nonlinear single-track (linear="
+                               "False): the linear one has no tyres whose slips could lag")
+        # roll="dynamic": two more dynamic states; relaxation="on": the eight lag states
+        self.state_names = with_lag_states(
+            ("vx_m_s", "vy_m_s", "yaw_rate_rad_s") + (ROLL_STATES if roll == "dynamic" else ()),
+            self.path_state_names, self.relaxation)
         super().__init__(params)
         self.aligning_torque = (not linear) if aligning_torque is None else bool(aligning_torque)
         if not low_speed_m_s > 0.0:
@@ -107,7 +128,12 @@ class SingleTrack(Model):
             "_roll" if roll == "dynamic" else "")
         p = params
         self._tyre_objects = (p.tyre_front, p.tyre_rear)
-        self._tyre = tuple(t.forces_unchecked for t in self._tyre_objects)
+        # each axle's (left, right) tyre as mounted on its side (p.corner_tyres: a .tir tyre
+        # measured on one side is mirrored on the other); the same object for a tyre without side
+        corners = p.corner_tyres
+        self._tyre = tuple((corners[2 * j].forces_unchecked, corners[2 * j + 1].forces_unchecked)
+                           for j in range(2))
+        self._same_pair = tuple(corners[2 * j] is corners[2 * j + 1] for j in range(2))
         self._camber = (p.static_camber_front_rad, p.static_camber_rear_rad)
         self.cornering_stiffness_front_n_per_rad, self.cornering_stiffness_rear_n_per_rad = (
             self._axle_cornering_stiffness(0), self._axle_cornering_stiffness(1))
@@ -115,7 +141,7 @@ class SingleTrack(Model):
             self._axle_cornering_stiffness(0, 2), self._axle_cornering_stiffness(1, 2))
         sf, sr = p.static_wheel_loads_n
         self.static_loads_n = (sf, sf, sr, sr)
-        self._wheel_tyres = (p.tyre_front,) * 2 + (p.tyre_rear,) * 2
+        self._wheel_tyres = corners
         self.chassis = CornerChassis(p, self._wheel_tyres, self.static_loads_n,
                                      self.aligning_torque, roll)
         L, h = p.wheelbase_m, p.cg_height_m
@@ -142,29 +168,41 @@ class SingleTrack(Model):
         """d(Fy of the axle's two tyres)/d(alpha) at alpha = 0, static load, static camber [N/rad]
         (component=2: the aligning torque's slope, N m/rad)."""
         fz = self.params.static_wheel_loads_n[axle]
-        t = self._tyre[axle]
+        left, right = self._tyre[axle]
         gamma = self._camber[axle]
         bk = self._coefficient_backend
 
         def side_force(alpha):
-            return (t(0.0, alpha, fz, gamma, bk)[component]
-                    + t(0.0, alpha, fz, -gamma, bk)[component])
+            return (left(0.0, alpha, fz, gamma, bk)[component]
+                    + right(0.0, alpha, fz, -gamma, bk)[component])
         return derivative_at_zero(side_force)
+
+    def _pair_forces(self, axle, slips, fz_axle, bk):
+        """(Fx, Fy, Mz) of the axle's two tyres (camber mirrored) in the wheel frame, each at its
+        own slips: ((kappa_left, alpha_left), (kappa_right, alpha_right)) (the lagged ones)."""
+        left, right = self._tyre[axle]
+        gamma = self._camber[axle]
+        fz = 0.5 * fz_axle
+        (k1, a1), (k2, a2) = slips
+        fx1, fy1, mz1 = left(k1, a1, fz, gamma, bk)
+        fx2, fy2, mz2 = right(k2, a2, fz, -gamma, bk)
+        return fx1 + fx2, fy1 + fy2, mz1 + mz2
 
     def _axle_forces(self, axle, kappa, alpha, fz_axle, bk):
         """(Fx, Fy, Mz) of the axle's two tyres (camber mirrored) in the wheel frame."""
-        t = self._tyre[axle]
+        left, right = self._tyre[axle]
         gamma = self._camber[axle]
         fz = 0.5 * fz_axle
-        if isinstance(gamma, (int, float)) and gamma == 0.0:   # a parameter, not a state value
-            fx, fy, mz = t(kappa, alpha, fz, 0.0, bk)
+        if (self._same_pair[axle] and isinstance(gamma, (int, float))
+                and gamma == 0.0):   # parameters, not state values: one tyre, twice
+            fx, fy, mz = left(kappa, alpha, fz, 0.0, bk)
             return 2.0 * fx, 2.0 * fy, 2.0 * mz
-        fx1, fy1, mz1 = t(kappa, alpha, fz, gamma, bk)
-        fx2, fy2, mz2 = t(kappa, alpha, fz, -gamma, bk)
+        fx1, fy1, mz1 = left(kappa, alpha, fz, gamma, bk)
+        fx2, fy2, mz2 = right(kappa, alpha, fz, -gamma, bk)
         return fx1 + fx2, fy1 + fy2, mz1 + mz2
 
     @property
-    def tyre_stiffnesses(self):
+    def tyre_stiffnesses(self) -> tuple:
         """(front, rear) vehicle.suspension.TyreStiffnesses of one tyre of each axle as the
         linear model uses them (its cornering and aligning stiffnesses are half the pair's)."""
         return self._linear_tyres
@@ -225,7 +263,7 @@ class SingleTrack(Model):
                               -0.5 * per_load_y)))
         return coefficients
 
-    def budget_tyre_slopes(self, values):
+    def budget_tyre_slopes(self, values: Any) -> list | None:
         """Per corner (dF_y/dalpha, dF_y/dgamma, dF_y/dF_z) of the tyres as this model has them
         (vehicle.understeer_budget.of_model): the linear model's own coefficients (its wheels'
         load sensitivity the first-order effect on the mirrored static settings, + on the left
@@ -302,8 +340,9 @@ class SingleTrack(Model):
         return ay, axles
 
     # ------------------------------------------------------------------ equations
-    def evaluate(self, xs, us, bk, *, outputs=False, stiffness=False, wheel_loads=None,
-                 load_iterations=None) -> Evaluation:
+    def evaluate(self, xs: Sequence, us: Sequence, bk: Backend, *, outputs: bool = False,
+                 stiffness: bool = False, wheel_loads: Sequence | None = None,
+                 load_iterations: int | None = None) -> Evaluation:
         """The equations of the module docstring (the model contract: vehicle.model.Model)."""
         p = self.params
         s, i = self.states, self.inputs
@@ -334,6 +373,7 @@ class SingleTrack(Model):
         vy_front = vy + a * yaw_rate
         vy_rear = vy - b * yaw_rate
         chassis_out = None
+        lag, lag_rates = None, {}
 
         if self.linear:
             ay_lin, axles = self._linear_axles(
@@ -363,18 +403,26 @@ class SingleTrack(Model):
             vy_wheel_f = -vx * sin_d + vy_front * cos_d
             v_den_f = slip_speed(vx_wheel_f, v0, bk)
             v_den_r = v_den_body
+            slips = {}
             alpha_f = bk.atan2(-vy_wheel_f, v_den_f)
             alpha_r = bk.atan2(-vy_rear, v_den_r)
+            if self.relaxation == "on":     # each tyre of a pair with its own lag states
+                lag = WheelLags(s, xs, [vx_wheel_f, vx_wheel_f, vx, vx], bk)
 
             def evaluate(load_f, load_r):
                 kf = p.tyre_front.slip_ratio_for_force(0.5 * command_f, 0.5 * load_f, bk)
                 kr = p.tyre_rear.slip_ratio_for_force(0.5 * command_r, 0.5 * load_r, bk)
-                ff = self._axle_forces(0, kf, alpha_f, load_f, bk)
-                fr = self._axle_forces(1, kr, alpha_r, load_r, bk)
+                if lag is None:
+                    ff = self._axle_forces(0, kf, alpha_f, load_f, bk)
+                    fr = self._axle_forces(1, kr, alpha_r, load_r, bk)
+                    return kf, kr, ff, fr
+                kt, at = lag.tyre_slips((kf, kf, kr, kr), (alpha_f, alpha_f, alpha_r, alpha_r))
+                slips["tyre"] = (kt, at)
+                ff = self._pair_forces(0, ((kt[0], at[0]), (kt[1], at[1])), load_f, bk)
+                fr = self._pair_forces(1, ((kt[2], at[2]), (kt[3], at[3])), load_r, bk)
                 return kf, kr, ff, fr
 
             transfer = m * h / L    # N per m/s^2 of longitudinal acceleration
-            slips = {}
 
             def evaluate_loads(loads, ax, ay):
                 kf, kr, ff, fr = evaluate(loads[0], loads[1])
@@ -395,6 +443,17 @@ class SingleTrack(Model):
                                                 evaluate_loads((static_f, static_r), 0.0, 0.0))
             load_f, load_r = axle_loads[0] + 0.0 * vx, axle_loads[1] + 0.0 * vx
             kappa_f, kappa_r = slips["kappa"]
+            if lag is not None:     # eq. (1) towards the axle's kinematic slips
+                lag_rates = lag.rates(self._wheel_tyres, (0.5 * load_f, 0.5 * load_f,
+                                                          0.5 * load_r, 0.5 * load_r),
+                                      (kappa_f, kappa_f, kappa_r, kappa_r),
+                                      (alpha_f, alpha_f, alpha_r, alpha_r),
+                                      (v_den_f, v_den_f, v_den_r, v_den_r))
+                lag_outputs = lag.outputs((kappa_f, kappa_f, kappa_r, kappa_r),
+                                          (alpha_f, alpha_f, alpha_r, alpha_r))
+                kt, at = slips["tyre"]      # the outputs: the tyres' (mean of each pair)
+                kappa_f, kappa_r = 0.5 * (kt[0] + kt[1]), 0.5 * (kt[2] + kt[3])
+                alpha_f, alpha_r = 0.5 * (at[0] + at[1]), 0.5 * (at[2] + at[3])
             (fx_f, fy_f, mz_f), (fx_r, fy_r, mz_r) = ff, fr
             if not self.aligning_torque:
                 mz_f, mz_r = 0.0 * vx, 0.0 * vx
@@ -413,8 +472,10 @@ class SingleTrack(Model):
             (loads, wheel, fx_body, fy_body, yaw_moment, residual, v_den_f, v_den_r,
              roll_used) = self._four_tyres(vx, vy_front, vy_rear, steer, command_f, command_r,
                                            external, roll_angle, offsets, wheel_loads,
-                                           load_iterations, force, yaw_rate, bk)
+                                           load_iterations, force, yaw_rate, bk, xs)
             forces = wheel["forces"]
+            lag, lag_rates = wheel["lag"], wheel["lag_rates"]
+            lag_outputs = wheel["lag_outputs"]
             load_f, load_r = loads[0] + loads[1], loads[2] + loads[3]
             fx_f, fy_f = forces[0][0] + forces[1][0], forces[0][1] + forces[1][1]
             fx_r, fy_r = forces[2][0] + forces[3][0], forces[2][1] + forces[3][1]
@@ -437,7 +498,7 @@ class SingleTrack(Model):
         dx, dy, dpsi = path_rates(vx, vy, yaw_rate, yaw_angle, bk)
         derivative = s.ordered(vx_m_s=ax_body + vy * yaw_rate, vy_m_s=lateral - vx * yaw_rate,
                                yaw_rate_rad_s=yaw_moment / p.yaw_inertia_kg_m2, x_m=dx, y_m=dy,
-                               yaw_angle_rad=dpsi, **roll_rates)
+                               yaw_angle_rad=dpsi, **roll_rates, **lag_rates)
         entries = o = None
         if stiffness:
             if self.linear:
@@ -451,10 +512,14 @@ class SingleTrack(Model):
                        + p.tyre_front.stiffnesses(loads[1], bk)[1])
                 c_r = (p.tyre_rear.stiffnesses(loads[2], bk)[1]
                        + p.tyre_rear.stiffnesses(loads[3], bk)[1])
+            if lag is not None:     # the tyres follow the kinematic slip by W (relaxation)
+                c_f, c_r = lag.weights[0] * c_f, lag.weights[2] * c_r
             entries = [
                 (s.vy_m_s, s.vy_m_s, -(c_f + c_r) / (m * bk.abs(v_den_f))),
                 (s.yaw_rate_rad_s, s.yaw_rate_rad_s,
                  -(a * a * c_f + b * b * c_r) / (p.yaw_inertia_kg_m2 * bk.abs(v_den_r)))]
+            if lag is not None:
+                entries.extend(lag.jacobian_entries())
         if outputs:
             o = named_outputs(
                 bk, vx, vy, yaw_rate, ax_body, ay_body, steer,
@@ -464,6 +529,8 @@ class SingleTrack(Model):
                        ("slip_ratio_rear", kappa_r), ("aligning_torque_front_n_m", mz_f),
                        ("aligning_torque_rear_n_m", mz_r)))
             o["steering_wheel_angle_rad"] = p.steering.ratio * steer
+            if lag is not None:
+                o.update(lag_outputs)
             o["roll_angle_rad"] = roll_used + 0.0 * vx
             if dynamic_roll:
                 o["roll_acceleration_rad_s2"] = roll_acceleration
@@ -510,8 +577,10 @@ class SingleTrack(Model):
                           [load_f, load_r] if wheel is None else wheel["warm"])
 
     def _four_tyres(self, vx, vy_front, vy_rear, steer, command_f, command_r, external,
-                    roll_angle, offsets, wheel_loads, load_iterations, force, yaw_rate, bk):
-        """Two tyres per axle, each at its own load, camber and steer (module docstring)."""
+                    roll_angle, offsets, wheel_loads, load_iterations, force, yaw_rate, bk,
+                    xs):
+        """Two tyres per axle, each at its own load, camber and steer (module docstring); with
+        relaxation each at its lagged slips (memo "lag", "lag_rates", "lag_outputs")."""
         p = self.params
         m, v0 = p.mass_kg, self.low_speed_m_s
         chassis = self.chassis
@@ -534,9 +603,13 @@ class SingleTrack(Model):
 
         if not chassis.steers:
             fixed = slips(commanded_cs)
-        memo = {}
+        memo: dict = {}
+        lag = None
+        if self.relaxation == "on":     # the transient tyre (vehicle.relaxation)
+            lag = WheelLags(self.states, xs, [c * hub_x + sn * hub_y for (c, sn), (hub_x, hub_y)
+                                              in zip(commanded_cs, hubs)], bk)
         loop, wheel_loads, warm_acceleration = SteerLoop.started(chassis, commanded_cs, hubs, v0,
-                                                                 bk, wheel_loads)
+                                                                 bk, wheel_loads, lag)
 
         def evaluate(loads, ax, ay):
             phi = roll_angle if roll_angle is not None else chassis.roll_angle_rad(ay)
@@ -550,7 +623,10 @@ class SingleTrack(Model):
             alphas = [w[0] for w in wheel]
             kappas = [self._wheel_tyres[k].slip_ratio_for_force(commands[k], loads[k], bk)
                       for k in range(4)]
-            forces = [self._tyre[k // 2](kappas[k], alphas[k], loads[k], gammas[k], bk)
+            memo["kinematic"] = (kappas, alphas)
+            if lag is not None:         # the slips the tyres answer (relaxation eq. 2)
+                kappas, alphas = lag.tyre_slips(kappas, alphas)
+            forces = [self._tyre[k // 2][k % 2](kappas[k], alphas[k], loads[k], gammas[k], bk)
                       for k in range(4)]
             body_x = [f[0] * cos_d[k] - f[1] * sin_d[k] for k, f in enumerate(forces)]
             body_y = [f[0] * sin_d[k] + f[1] * cos_d[k] for k, f in enumerate(forces)]
@@ -604,11 +680,18 @@ class SingleTrack(Model):
         v_dens = memo["v_dens"]
         memo["warm"] = warm_start(loads, memo["accelerations"], loop.steer, chassis)
         memo["steer"] = loop.steer
+        memo["lag"], memo["lag_rates"], memo["lag_outputs"] = lag, {}, {}
+        if lag is not None:             # eq. (1) towards the kinematic slips
+            kinematic_kappas, kinematic_alphas = memo["kinematic"]
+            memo["lag_rates"] = lag.rates(self._wheel_tyres, loads, kinematic_kappas,
+                                          kinematic_alphas, v_dens)
+            memo["lag_outputs"] = lag.outputs(kinematic_kappas, kinematic_alphas)
         return (loads, memo, fx_body, fy_body, yaw_moment, residual,
                 0.5 * (v_dens[0] + v_dens[1]), 0.5 * (v_dens[2] + v_dens[3]), memo["roll"])
 
     # ------------------------------------------------------------------ commands
-    def control(self, steer_angle, longitudinal_force, rear_steer_angle=0.0):
+    def control(self, steer_angle: ArrayLike, longitudinal_force: ArrayLike,
+                rear_steer_angle: ArrayLike = 0.0) -> ArrayLike:
         """Inputs (steer_angle_rad, longitudinal_force_n) from the high-level command.
 
         steer_angle: the steering-wheel angle on the road-wheel basis delta_H / i [rad] (the
@@ -631,11 +714,11 @@ class SingleTrack(Model):
         self.params.check_steer(steer)
         return np.stack([steer, force])
 
-    def longitudinal_command(self, u):
+    def longitudinal_command(self, u: ArrayLike) -> ArrayLike:
         """The total longitudinal force command [N] in u."""
         return np.asarray(u, dtype=float)[self.inputs.longitudinal_force_n]
 
-    def straight_running(self, speed_m_s):
+    def straight_running(self, speed_m_s: float) -> tuple[np.ndarray, np.ndarray]:
         """(x0, u0): straight running at speed_m_s [m/s] (finite, > 0), the longitudinal command
         balancing the resistances so that x0 is an equilibrium (solved, not estimated)."""
         speed_m_s = check_speed(speed_m_s)
@@ -650,19 +733,38 @@ class SingleTrack(Model):
         resist = -acceleration(0.0) * self.params.mass_kg
         if resist == 0.0:
             return x0, command(0.0)
-        low, high = 0.0, 2.0 * resist
-        force = optimize.brentq(acceleration, min(low, high), max(low, high), xtol=1e-12,
-                                rtol=1e-14)
-        return x0, command(force)
+        if self.relaxation == "off":
+            low, high = 0.0, 2.0 * resist
+            force = optimize.brentq(acceleration, min(low, high), max(low, high), xtol=1e-12,
+                                    rtol=1e-14)
+            return x0, command(force)
+        # the lag states at the kinematic slips (static toe, the drive's slip), solved with
+        # the force command (the tyres' forces follow the lag states, not the command)
+        rows = [index] + list(self.states.indices(*LAG_STATES))
+
+        def residual(z):
+            x = x0.copy()
+            x[rows[1:]] = z[1:]
+            return self.rhs(x, command(z[0]))[rows]
+        solution = optimize.root(residual, np.r_[resist, np.zeros(len(LAG_STATES))],
+                                 method="hybr", options={"xtol": 1e-13})
+        if not np.max(np.abs(residual(solution.x))) <= 1e-8:
+            raise VehicleError(f"straight running at {speed_m_s:g} m/s not found: "
+                               f"{solution.message}")
+        x0[rows[1:]] = solution.x[1:]
+        return x0, command(solution.x[0])
 
 
-def single_track(params, linear=False, **options) -> SingleTrack:
+def single_track(params: VehicleParameters | str, linear: bool = False,
+                 **options: Any) -> SingleTrack:
     """The single-track model of a vehicle (VehicleParameters or a name/path for vehicle.load).
 
     options: low_speed_m_s (the slip regularisation width, default 0.5 m/s), load_transfer
     (default True), load_transfer_iterations (default 2), aligning_torque (default: not linear),
     lateral_load_transfer (default True: two tyres per axle at Fz/2 -+ dFz(a_y)), roll
-    ("quasi_static", the default, or "dynamic": the roll degree of freedom).
+    ("quasi_static", the default, or "dynamic": the roll degree of freedom), relaxation ("off",
+    the default, or "on": the transient tyre, vehicle.relaxation: each tyre's lagged slips
+    kappa_lag_*, alpha_lag_*_rad as states, its forces at them; nonlinear model only).
     """
     from vehicle.parameters import load
     return SingleTrack(load(params), linear=linear, **options)

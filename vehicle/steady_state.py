@@ -37,13 +37,23 @@ branch turned: the target is beyond the limit). A failed case's x, u, steer and 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from tyre import backend as _backend
+from tyre.typing import ArrayLike
 
 from vehicle.errors import VehicleError
 from vehicle.layout import Layout
+
+if TYPE_CHECKING:
+    import casadi
+
+    from vehicle.model import Model
+    from vehicle.parameters import VehicleParameters
 
 MODES = ("radius", "steer", "lateral_acceleration")
 HELD_SPEEDS = ("path", "forward")
@@ -56,7 +66,7 @@ BATCH_HALVINGS = 10        # step halvings per batched Newton iteration
 
 # --------------------------------------------------------------------------- definition
 
-def unknowns(model) -> Layout:
+def unknowns(model: Model) -> Layout:
     """The Layout of z: the dynamic states, then steer_angle_rad and longitudinal_force_n."""
     layout = model.__dict__.get("_steady_unknowns")
     if layout is None:
@@ -94,7 +104,8 @@ def _state_and_input(model, z, rear_steer_angle_rad=0.0):
     return x, u, steer, force
 
 
-def residual(model, z, speed_m_s, mode, value, *, held_speed="path", rear_steer_angle_rad=0.0):
+def residual(model: Model, z: ArrayLike, speed_m_s: ArrayLike, mode: str, value: ArrayLike, *,
+             held_speed: str = "path", rear_steer_angle_rad: ArrayLike = 0.0) -> ArrayLike:
     """F(z): the steady-state equations of the module docstring, THE definition.
 
     z: floats (nz,), numpy (nz, M) or a CasADi vector (then F is an expression); speed_m_s [m/s]
@@ -126,8 +137,9 @@ def residual(model, z, speed_m_s, mode, value, *, held_speed="path", rear_steer_
     return np.array(np.broadcast_arrays(*rows))
 
 
-def casadi_function(model, mode, *, held_speed="path", rear_steer_angle_rad=0.0,
-                    parameters=None):
+def casadi_function(model: Model, mode: str, *, held_speed: str = "path",
+                    rear_steer_angle_rad: ArrayLike = 0.0,
+                    parameters: casadi.SX | None = None) -> casadi.Function:
     """casadi.Function("steady", [z, p], [F, J]) with p = (speed [m/s], value), J = dF/dz exact;
     built once per model, mode, held speed and rear steer (cached on the model).
 
@@ -167,7 +179,7 @@ class SteadyState:
     longitudinal_force_n: float
     outputs: dict
 
-    def unknowns(self, model) -> np.ndarray:
+    def unknowns(self, model: Model) -> np.ndarray:
         """z of this state (a warm start for :func:`solve` or a continuation)."""
         return np.concatenate([[self.x[model.states.index(n)] for n in model.dynamic_state_names],
                                [self.steer_angle_rad, self.longitudinal_force_n]])
@@ -180,7 +192,7 @@ class BatchSteadyState:
     bool; reason (M,) str ("" where converged); residual_norm (M,) max-norm of F; the outputs
     (name -> (M,)) computed on first access."""
 
-    model: object = field(repr=False)
+    model: Model = field(repr=False)
     z: np.ndarray
     x: np.ndarray
     u: np.ndarray
@@ -202,7 +214,7 @@ class BatchSteadyState:
         return self._outputs
 
 
-def state_of(model, z, rear_steer_angle_rad=0.0) -> SteadyState:
+def state_of(model: Model, z: ArrayLike, rear_steer_angle_rad: ArrayLike = 0.0) -> SteadyState:
     """The SteadyState of a converged z (nz,)."""
     z = np.asarray(z, dtype=float)
     x, u, steer, force = _state_and_input(model, z, rear_steer_angle_rad)
@@ -214,7 +226,8 @@ def state_of(model, z, rear_steer_angle_rad=0.0) -> SteadyState:
 
 # --------------------------------------------------------------------------- guesses
 
-def kinematic_guess(model, speed_m_s, mode, value):
+def kinematic_guess(model: Model, speed_m_s: ArrayLike, mode: str,
+                    value: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
     """(steer [rad], yaw rate [rad/s]) of the kinematic (slip-free) turn for a mode's target:
     radius R: (L/R, V/R); steer delta: (delta, V delta/L); lateral acceleration a: (L a/V^2,
     a/V). Numbers or arrays."""
@@ -228,8 +241,25 @@ def kinematic_guess(model, speed_m_s, mode, value):
     return L * value / speed_m_s ** 2, value / speed_m_s
 
 
-def initial_guess(model, speed_m_s, steer_angle_rad=0.0, yaw_rate_rad_s=0.0,
-                  cases=None) -> np.ndarray:
+def kinematic_steer(params: VehicleParameters, radius_m: ArrayLike) -> ArrayLike:
+    """The steer [rad] of the slip-free (walking-pace) turn of the centre of gravity on a circle
+    of radius_m [m]: the turn centre lies on the rear axle's line, at sqrt(R^2 - b^2) from the
+    car's centre line (b the CG to rear-axle distance), so tan(delta) = L / sqrt(R^2 - b^2);
+    Ackermann's L/R for R >> L. The steer of the mean front wheel (two-track: exact for
+    ackermann_factor = 1). Numbers or arrays, R > b."""
+    b = params.cg_to_rear_axle_m
+    return np.arctan(params.wheelbase_m / np.sqrt(np.asarray(radius_m, float) ** 2 - b * b))
+
+
+def smallest_radius_m(params: VehicleParameters) -> float:
+    """The radius [m] of the centre of gravity's slip-free turn at the steering's lock
+    (:func:`kinematic_steer` at max_steer_rad): sqrt(b^2 + (L / tan(delta_max))^2)."""
+    b, L = params.cg_to_rear_axle_m, params.wheelbase_m
+    return float(np.hypot(b, L / np.tan(params.max_steer_rad)))
+
+
+def initial_guess(model: Model, speed_m_s: ArrayLike, steer_angle_rad: ArrayLike = 0.0,
+                  yaw_rate_rad_s: ArrayLike = 0.0, cases: int | None = None) -> np.ndarray:
     """z of the vehicle rolling without slip at the speed [m/s] and yaw rate [rad/s]
     (model.kinematic_state), steered by steer_angle_rad, with the force command that balances
     the resistances there. Numbers give (nz,); arrays or cases = M give (nz, M) (also for
@@ -237,6 +267,10 @@ def initial_guess(model, speed_m_s, steer_angle_rad=0.0, yaw_rate_rad_s=0.0,
     z_layout = unknowns(model)
     shape = np.broadcast_shapes(np.shape(speed_m_s), np.shape(steer_angle_rad),
                                 np.shape(yaw_rate_rad_s), () if cases is None else (int(cases),))
+    speed: ArrayLike
+    steer: ArrayLike
+    yaw_rate: ArrayLike
+    zero: ArrayLike
     if shape:
         speed, steer, yaw_rate = (np.broadcast_to(np.asarray(v, dtype=float), shape)
                                   for v in (speed_m_s, steer_angle_rad, yaw_rate_rad_s))
@@ -276,8 +310,9 @@ def _central_jacobian(model, z, parameter, mode, held_speed, rear_steer):
     return F, J
 
 
-def newton(model, z0, speed_m_s, mode, value, *, held_speed="path", rear_steer_angle_rad=0.0,
-           tolerance=1e-9, max_iterations=40):
+def newton(model: Model, z0: ArrayLike, speed_m_s: ArrayLike, mode: str, value: ArrayLike, *,
+           held_speed: str = "path", rear_steer_angle_rad: ArrayLike = 0.0,
+           tolerance: float = 1e-9, max_iterations: int = 40) -> np.ndarray | None:
     """z with |F(z)|_2 < tolerance from the guess z0 (nz,), or None when Newton does not
     converge (the exact jacobian first; central differences where it is not finite)."""
     if model.tyres_are_batch:
@@ -303,7 +338,7 @@ def newton(model, z0, speed_m_s, mode, value, *, held_speed="path", rear_steer_a
     return z
 
 
-def row_scale(J):
+def row_scale(J: np.ndarray) -> np.ndarray:
     """The row scaling D >= 1 (nz,) or (nz, M) of the Newton iteration: D_i = max_k s_k / s_i
     with s_i the largest |entry| of row i of the jacobian J ((nz, nz) or (M, nz, nz)).
 
@@ -378,20 +413,95 @@ def _newton(evaluate, z0, exact, tolerance, max_iterations):
     return z if norm < tolerance * 100 else None
 
 
-def solve(model, speed_m_s, mode, value, guess=None, tolerance=1e-9, max_iterations=40, *,
-          held_speed="path", rear_steer_angle_rad=0.0) -> SteadyState:
+REACHABLE_RADIUS_M = 20.0   # the slip-free cold start converges on this radius and above ...
+REACHABLE_SPEED_M_S = 3.0   # ... at this speed and above (see reachable)
+
+
+def _continue(model, z, parameter_of, mode, options, min_step=1e-4):
+    """Natural continuation in t from the converged z at t = 0 to t = 1 (parameter_of(t) ->
+    (speed, value)), the step halved on failure or beyond the steering's lock and grown after
+    success; (the last t reached, its z)."""
+    steer_row = unknowns(model).steer_angle_rad
+    t, step = 0.0, 0.1
+    while t < 1.0:
+        t_next = min(1.0, t + step)
+        speed, value = parameter_of(t_next)
+        z_next = newton(model, z, speed, mode, value, **options)
+        if z_next is None or not abs(z_next[steer_row]) <= model.params.max_steer_rad:
+            step *= 0.5
+            if step < min_step:
+                return t, z
+            continue
+        t, z, step = t_next, z_next, min(2.0 * step, 0.25)
+    return 1.0, z
+
+
+def reachable(model: Model, speed_m_s: ArrayLike, radius_m: ArrayLike,
+              **options: Any) -> np.ndarray:
+    """z of the steady state on the circle radius_m [m] (signed: < 0 a right turn) at
+    speed_m_s [m/s], where Newton from the slip-free guess does not converge (a small radius at
+    walking pace: the large steer and the stiff wheel-spin rows make the first step too long):
+    Newton converges from the guess at radius max(|R|, REACHABLE_RADIUS_M) and speed max(V,
+    REACHABLE_SPEED_M_S); from there natural continuation in speed down to V, then in the
+    curvature 1/R to the circle (the kinematic regime, where the steer needed is least).
+    VehicleError naming the radius the continuation reached (the steering's lock) otherwise."""
+    sign = 1.0 if radius_m > 0 else -1.0
+    radius0 = sign * max(abs(radius_m), REACHABLE_RADIUS_M)
+    speed0 = max(speed_m_s, REACHABLE_SPEED_M_S)
+    steer, yaw_rate = kinematic_guess(model, speed0, "radius", radius0)
+    z = newton(model, initial_guess(model, speed0, steer, yaw_rate), speed0, "radius", radius0,
+               **options)
+    if z is None:
+        raise VehicleError(f"no steady state of {model.name} on radius {radius0:g} m at "
+                           f"{speed0:g} m/s (the start of the continuation)")
+    legs = (("speed", lambda t: (speed0 + t * (speed_m_s - speed0), radius0)),
+            ("radius", lambda t: (speed_m_s, 1.0 / (1.0 / radius0 + t * (1.0 / radius_m
+                                                                          - 1.0 / radius0)))))
+    for what, parameter_of in legs:
+        t_end, z = _continue(model, z, parameter_of, "radius", options)
+        if t_end < 1.0:
+            speed, radius = parameter_of(t_end)
+            steer = z[unknowns(model).steer_angle_rad]
+            raise VehicleError(
+                f"radius {radius_m:g} m is not reachable at {speed_m_s:.3g} m/s: continued in "
+                f"{what} from {radius0:g} m at {speed0:g} m/s, the steady states of "
+                f"{model.name} end at radius {radius:.3g} m, {speed:.3g} m/s (steer "
+                f"{np.degrees(steer):.1f} deg, lock {np.degrees(model.params.max_steer_rad):.1f} "
+                f"deg); expected a radius of at least {abs(radius):.3g} m")
+    return z
+
+
+def solve(model: Model, speed_m_s: ArrayLike, mode: str, value: ArrayLike,
+          guess: np.ndarray | SteadyState | None = None, tolerance: float = 1e-9,
+          max_iterations: int = 40, *, held_speed: str = "path",
+          rear_steer_angle_rad: ArrayLike = 0.0) -> SteadyState:
     """One steady state at speed_m_s [m/s] with the mode's target value; guess: z (nz,) or a
-    SteadyState (default: :func:`initial_guess` with the kinematic steer and yaw rate).
-    VehicleError if Newton finds none."""
+    SteadyState (default: :func:`initial_guess` with the kinematic steer and yaw rate, and
+    where Newton does not converge from it in the modes "radius" and "lateral_acceleration",
+    the circle R (or V^2/a_y) reached by continuation, :func:`reachable`). VehicleError if
+    none is found."""
     _check(mode, held_speed)
+    options = dict(held_speed=held_speed, rear_steer_angle_rad=rear_steer_angle_rad,
+                   tolerance=tolerance, max_iterations=max_iterations)
+    cold = guess is None
     if guess is None:
         steer, yaw_rate = kinematic_guess(model, speed_m_s, mode, value)
         guess = initial_guess(model, speed_m_s, steer, yaw_rate)
     elif isinstance(guess, SteadyState):
         guess = guess.unknowns(model)
-    z = newton(model, guess, speed_m_s, mode, value, held_speed=held_speed,
-               rear_steer_angle_rad=rear_steer_angle_rad, tolerance=tolerance,
-               max_iterations=max_iterations)
+    z = newton(model, guess, speed_m_s, mode, value, **options)
+    radius = (value if mode == "radius" else speed_m_s ** 2 / value
+              if mode == "lateral_acceleration" and value != 0.0 else None)
+    if z is None and cold and radius is not None and np.isfinite(radius):
+        try:
+            z = reachable(model, speed_m_s, radius, **options)
+        except VehicleError as error:
+            if mode == "radius":
+                raise
+            raise VehicleError(f"lateral acceleration {value:g} m/s^2 at {speed_m_s:g} m/s is a "
+                               f"circle of radius {radius:.3g} m: {error}") from None
+        if mode != "radius":
+            z = newton(model, z, speed_m_s, mode, value, **options)
     if z is None:
         raise VehicleError(f"no steady state of {model.name} at speed {speed_m_s:g} m/s with "
                            f"{mode} = {value:g}; the tyres may be saturated (beyond the limit)")
@@ -400,7 +510,11 @@ def solve(model, speed_m_s, mode, value, guess=None, tolerance=1e-9, max_iterati
 
 # --------------------------------------------------------------------------- M cases
 
-def batched_newton(z, g, J, residual_norm, evaluate, tolerance, iterations, eligible=None):
+def batched_newton(z: np.ndarray, g: np.ndarray, J: np.ndarray,
+                   residual_norm: Callable[[np.ndarray], np.ndarray],
+                   evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+                   tolerance: float, iterations: int, eligible: np.ndarray | None = None,
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Damped Newton on M independent systems at once (columns of z (nz, M)), with backtracking.
 
     g (nz, M) and J (M, nz, nz) are the residual and jacobian at z; ``residual_norm(trial)`` gives
@@ -475,8 +589,10 @@ def _exact_batch(model, mode, held_speed, m):
     return cache[key]
 
 
-def solve_batch(model, speed_m_s, mode, values, guess=None, tolerance=1e-9, max_iterations=25,
-                *, steps=1, held_speed="path", jacobian="auto") -> BatchSteadyState:
+def solve_batch(model: Model, speed_m_s: ArrayLike, mode: str, values: npt.ArrayLike,
+                guess: np.ndarray | None = None, tolerance: float = 1e-9,
+                max_iterations: int = 25, *, steps: int = 1, held_speed: str = "path",
+                jacobian: str = "auto") -> BatchSteadyState:
     """Steady states of M cases at once (batched numpy Newton, :func:`batched_newton`).
 
     values (M,): the mode's targets; speed_m_s a number or (M,); the model's tyres may hold
@@ -544,7 +660,7 @@ def solve_batch(model, speed_m_s, mode, values, guess=None, tolerance=1e-9, max_
 
         z, norm, g, J = batched_newton(
             z, D * g, D.T[:, :, None] * J,
-            lambda trial, level=level, D=D: np.abs(D * _batch_residual(
+            lambda trial, level=level, D=D: np.abs(D * _batch_residual(  # type: ignore[misc]
                 model, trial, speed, mode, level, held_speed)).max(axis=0),
             scaled, tolerance, max_iterations, eligible=ok)
         with np.errstate(all="ignore"):
@@ -577,5 +693,6 @@ def _describe(mode, level):
 
 
 __all__ = ["MODES", "HELD_SPEEDS", "unknowns", "residual", "casadi_function", "SteadyState",
-           "BatchSteadyState", "state_of", "kinematic_guess", "initial_guess", "newton", "solve",
+           "BatchSteadyState", "state_of", "kinematic_guess", "kinematic_steer",
+           "smallest_radius_m", "initial_guess", "newton", "reachable", "solve",
            "solve_batch", "batched_newton", "row_scale"]

@@ -76,6 +76,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -83,6 +84,9 @@ from tyre import backend as _backend
 
 from vehicle.constants import GRAVITY_M_S2
 from vehicle.errors import VehicleError
+
+if TYPE_CHECKING:
+    from vehicle.parameters import VehicleParameters
 
 AXLES = ("front", "rear")
 SIDES = ("left", "right")
@@ -521,7 +525,7 @@ def tyre_stiffnesses(t, wheel_load_n, camber_rad=0.0, *, slip_step_rad=1e-4, loa
         camber_force_n=f_static, camber_moment_n_m=m_static)
 
 
-def axle_tyre_stiffnesses(params):
+def axle_tyre_stiffnesses(params: VehicleParameters) -> tuple[TyreStiffnesses, TyreStiffnesses]:
     """(front, rear) :class:`TyreStiffnesses` of the vehicle's tyres at their static wheel loads
     and static cambers."""
     loads = params.static_wheel_loads_n

@@ -23,6 +23,11 @@ Corners: i = fl (a, +t_f/2), fr (a, -t_f/2), rl (-b, +t_r/2), rr (-b, -t_r/2) in
 * **Steer** of each wheel: the Ackermann angle of the command plus static toe, roll steer, its
   own lateral-force and aligning-torque compliance steer and at the front the steering
   system's compliance (vehicle.model.CornerChassis; ``params.rigid()``: none).
+* **Transient tyre** (``relaxation="on"``, vehicle.relaxation): each wheel's lagged slips
+  ``kappa_lag_*``, ``alpha_lag_*_rad`` are states, first-order lags of its kinematic slips over
+  the tyre's relaxation lengths at its load; the tyre is evaluated at them (blended into the
+  kinematic slips below 1 m/s, MF-Tyre's low-speed treatment), so its forces lag the slip by
+  sigma/V.
 * **Wheel spin**: I_w d(omega)/dt = T_drive - T_brake s(omega) - R Fx, with the brake a friction
   torque regularised as s(omega) = omega / sqrt(omega^2 + omega_b^2), omega_b =
   ``brake_hold_speed_rad_s`` (default 0.05 rad/s): a held brake stops the wheel and holds it
@@ -46,10 +51,14 @@ Corners: i = fl (a, +t_f/2), fr (a, -t_f/2), rl (-b, +t_r/2), rr (-b, -t_r/2) in
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 from scipy import optimize
 
 from tyre import backend as _backend
+from tyre.typing import ArrayLike, Backend
 
 from vehicle import suspension as sus
 from vehicle.errors import VehicleError
@@ -59,6 +68,11 @@ from vehicle.model import (LOOP_ACCELERATION_LIMIT_M_S2, ROLL_STATES, CornerChas
                            check_speed, cos_sin, is_zero, named_outputs, path_rates,
                            roll_dynamics, slip_speed, solve_wheel_loads, warm_start, wheel_slips,
                            wheel_sum)
+from vehicle.relaxation import (KAPPA_LAG_STATES, LAG_STATES, WheelLags, check_model,
+                                with_lag_states)
+
+if TYPE_CHECKING:
+    from vehicle.parameters import VehicleParameters
 
 CORNERS = ("fl", "fr", "rl", "rr")
 WHEEL_SPEED_STATES = tuple(f"wheel_speed_{c}_rad_s" for c in CORNERS)
@@ -69,8 +83,8 @@ BRAKE_TORQUE_INPUTS = tuple(f"brake_torque_{c}_n_m" for c in CORNERS)
 class TwoTrack(Model):
     """Two-track model (see the module docstring). Build it with :func:`two_track`."""
 
-    state_names = ("vx_m_s", "vy_m_s", "yaw_rate_rad_s", *WHEEL_SPEED_STATES,
-                   "x_m", "y_m", "yaw_angle_rad")
+    state_names: tuple[str, ...] = ("vx_m_s", "vy_m_s", "yaw_rate_rad_s", *WHEEL_SPEED_STATES,
+                                    "x_m", "y_m", "yaw_angle_rad")
     input_names = ("steer_angle_rad", "rear_steer_angle_rad", *DRIVE_TORQUE_INPUTS,
                    *BRAKE_TORQUE_INPUTS)
     # numpy batches: evaluate the wheels that share a tyre in one stacked call (about 25 % faster
@@ -78,13 +92,16 @@ class TwoTrack(Model):
     # by element); on, they can differ in the last bits between batch sizes (SIMD lanes).
     group_tyre_calls = False
 
-    def __init__(self, params, low_speed_m_s=0.5, brake_hold_speed_rad_s=0.05,
-                 load_transfer=True, load_transfer_iterations=2, aligning_torque=True,
-                 roll="quasi_static"):
+    def __init__(self, params: VehicleParameters, low_speed_m_s: float = 0.5,
+                 brake_hold_speed_rad_s: float = 0.05, load_transfer: bool = True,
+                 load_transfer_iterations: int = 2, aligning_torque: bool = True,
+                 roll: str = "quasi_static", relaxation: str = "off"):
         roll = check_roll_model(roll, params)
-        if roll == "dynamic":       # the roll degree of freedom: two more dynamic states
-            self.state_names = ("vx_m_s", "vy_m_s", "yaw_rate_rad_s", *WHEEL_SPEED_STATES,
-                                *ROLL_STATES, "x_m", "y_m", "yaw_angle_rad")
+        self.relaxation = check_model(relaxation)
+        # roll="dynamic": two more dynamic states; relaxation="on": the eight lag states
+        self.state_names = with_lag_states(
+            ("vx_m_s", "vy_m_s", "yaw_rate_rad_s", *WHEEL_SPEED_STATES)
+            + (ROLL_STATES if roll == "dynamic" else ()), self.path_state_names, self.relaxation)
         super().__init__(params)
         self.aligning_torque = bool(aligning_torque)
         if not low_speed_m_s > 0.0:
@@ -106,7 +123,13 @@ class TwoTrack(Model):
         self.corner_x_m = (a, a, -b, -b)
         self.corner_y_m = (0.5 * p.track_front_m, -0.5 * p.track_front_m,
                            0.5 * p.track_rear_m, -0.5 * p.track_rear_m)
-        self._tyre_objects = (p.tyre_front,) * 2 + (p.tyre_rear,) * 2
+        # each corner's tyre as mounted on its side (p.corner_tyres: a .tir tyre measured on one
+        # side is mirrored on the other; the same object where no mirroring is needed)
+        self._tyre_objects = objects = p.corner_tyres
+        # the wheels that share one tyre object, for one numpy call each (_grouped_forces)
+        self._tyre_groups = [tuple(i for i in range(4) if objects[i] is objects[first])
+                             for first in range(4)
+                             if all(objects[j] is not objects[first] for j in range(first))]
         self._tyres = tuple(t.forces_unchecked for t in self._tyre_objects)
         sf, sr = p.static_wheel_loads_n
         self.static_loads_n = (sf, sf, sr, sr)
@@ -136,7 +159,8 @@ class TwoTrack(Model):
         self._roll_lever_m = sus.roll_lever_arm_m(p)
 
     # ------------------------------------------------------------------ geometry
-    def wheel_steer_angles(self, steer, rear_steer, bk):
+    def wheel_steer_angles(self, steer: ArrayLike, rear_steer: ArrayLike, bk: Backend
+                           ) -> tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike]:
         """(delta_fl, delta_fr, delta_rl, delta_rr) [rad] with the parametrised Ackermann."""
         p = self.params
         L = p.wheelbase_m
@@ -150,10 +174,8 @@ class TwoTrack(Model):
     def _grouped_forces(self, kappas, alphas, loads, cambers):
         """The four wheels' tyre forces with numpy arrays, the wheels that share a tyre stacked
         into one call (fewer, larger array operations; the same equations element-wise)."""
-        p = self.params
-        groups = [(0, 1, 2, 3)] if p.tyre_front is p.tyre_rear else [(0, 1), (2, 3)]
         forces = [None] * 4
-        for group in groups:
+        for group in self._tyre_groups:
             arrays = np.broadcast_arrays(*[np.asarray(v, dtype=float) for i in group
                                            for v in (kappas[i], alphas[i], loads[i],
                                                      cambers[i])])
@@ -168,8 +190,9 @@ class TwoTrack(Model):
 
     supports_warm_start = True
 
-    def evaluate(self, xs, us, bk, *, outputs=False, stiffness=False, wheel_loads=None,
-                 load_iterations=None) -> Evaluation:
+    def evaluate(self, xs: Sequence, us: Sequence, bk: Backend, *, outputs: bool = False,
+                 stiffness: bool = False, wheel_loads: Sequence | None = None,
+                 load_iterations: int | None = None) -> Evaluation:
         """The equations of the module docstring (the model contract: vehicle.model.Model)."""
         p = self.params
         s, i_ = self.states, self.inputs
@@ -204,9 +227,13 @@ class TwoTrack(Model):
 
         if not chassis.steers:
             cos_d, sin_d, fixed = slips(commanded_cs)
-        memo = {}
+        memo: dict = {}
+        lag = None
+        if self.relaxation == "on":     # the transient tyre (vehicle.relaxation)
+            lag = WheelLags(s, xs, [c * hub_x + sn * hub_y for (c, sn), (hub_x, hub_y)
+                                    in zip(commanded_cs, hubs)], bk)
         loop, wheel_loads, warm_acceleration = SteerLoop.started(chassis, commanded_cs, hubs, v0,
-                                                                 bk, wheel_loads)
+                                                                 bk, wheel_loads, lag)
 
         def evaluate(loads, ax, ay):
             phi = roll_angle if dynamic_roll else chassis.roll_angle_rad(ay)
@@ -217,6 +244,8 @@ class TwoTrack(Model):
                 cos_d, sin_d, wheel = memo["cos"], memo["sin"], fixed
             kappas = [w[0] for w in wheel]
             alphas = [w[1] for w in wheel]
+            if lag is not None:         # the slips the tyres answer (relaxation eq. 2)
+                kappas, alphas = lag.tyre_slips(kappas, alphas)
             if bk is _backend.NUMPY and self.group_tyre_calls:   # one call per group of wheels
                 forces = self._grouped_forces(kappas, alphas, loads, gammas)
             else:                           # floats (four scalar calls are cheapest), CasADi
@@ -225,7 +254,8 @@ class TwoTrack(Model):
             body_x = [f[0] * cos_d[i] - f[1] * sin_d[i] for i, f in enumerate(forces)]
             body_y = [f[0] * sin_d[i] + f[1] * cos_d[i] for i, f in enumerate(forces)]
             memo.update(forces=forces, cos=cos_d, sin=sin_d, wheel=wheel, roll=phi,
-                        cambers=gammas, body=(body_x, body_y), accelerations=(ax, ay))
+                        cambers=gammas, body=(body_x, body_y), accelerations=(ax, ay),
+                        tyre_slips=(kappas, alphas))
             if chassis.steers:      # the load solve sees the forces of the next steer step
                 body_x, body_y = loop.load_solve_forces(phi, forces, alphas, gammas, body_x,
                                                         body_y, cos_d, sin_d)
@@ -267,6 +297,9 @@ class TwoTrack(Model):
         alphas = [w[1] for w in wheel]
         v_dens = [w[2] for w in wheel]
         roll_used = memo["roll"]
+        tyre_kappas, tyre_alphas = memo["tyre_slips"]     # = the kinematic ones without lag
+        lag_rates = ({} if lag is None else
+                     lag.rates(self._tyre_objects, loads, kappas, alphas, v_dens))
 
         fx_body = wheel_sum(body_x) + external_x
         fy_body = wheel_sum(body_y)
@@ -293,7 +326,7 @@ class TwoTrack(Model):
         derivative = s.ordered(vx_m_s=ax_body + vy * yaw_rate, vy_m_s=lateral - vx * yaw_rate,
                                yaw_rate_rad_s=yaw_moment / p.yaw_inertia_kg_m2, x_m=dx, y_m=dy,
                                yaw_angle_rad=dpsi, **dict(zip(WHEEL_SPEED_STATES, wheel_acc)),
-                               **roll_rates)
+                               **roll_rates, **lag_rates)
         entries = o = None
 
         if stiffness:
@@ -308,15 +341,20 @@ class TwoTrack(Model):
             Iz, Iw = p.yaw_inertia_kg_m2, p.wheel_inertia_kg_m2
             d_vy = 0.0 * vx
             d_r = 0.0 * vx
+            gradients = []
             for i in range(4):
                 c_alpha = self._stiffness_per_load[i][1] * bk.fmax(loads[i], 0.0)
                 # the tyre's slope dFx/dkappa estimated by the secant F/kappa (the stiffness
                 # BCD at kappa = 0): no extra tyre evaluation; always > 0, so that a sliding
                 # wheel, or a vehicle sliding to rest, cannot overshoot zero slip speed in the
-                # linearly implicit step
+                # linearly implicit step. With relaxation the tyre's slip moves with the
+                # kinematic slip by the low-speed weight W and with the lag state by 1 - W
+                # (eq. 2); the lag rows add -V_den/sigma and the kinematic slip's pull
+                # (WheelLags.jacobian_entries)
                 c_kappa = self._stiffness_per_load[i][0] * bk.fmax(loads[i], 0.0)
-                has_slip = bk.abs(kappas[i]) > 1e-4
-                slope = bk.where(has_slip, forces[i][0] / bk.where(has_slip, kappas[i], 1.0),
+                has_slip = bk.abs(tyre_kappas[i]) > 1e-4
+                slope = bk.where(has_slip,
+                                 forces[i][0] / bk.where(has_slip, tyre_kappas[i], 1.0),
                                  c_kappa)
                 slope = bk.fmax(slope, 0.0)
                 xi, yi = self.corner_x_m[i], self.corner_y_m[i]
@@ -327,22 +365,30 @@ class TwoTrack(Model):
                 dkappa = -(1.0 + kappas[i] * den_slope) / v_dens[i]
                 wheel = s.index(WHEEL_SPEED_STATES[i])
                 # d kappa_i / d (vx, vy, r, omega_i)
-                grad = ((s.vx_m_s, dkappa * cos_d[i]), (s.vy_m_s, dkappa * sin_d[i]),
+                grad: tuple = ((s.vx_m_s, dkappa * cos_d[i]), (s.vy_m_s, dkappa * sin_d[i]),
                         (s.yaw_rate_rad_s, dkappa * (sin_d[i] * xi - cos_d[i] * yi)),
                         (wheel, R / v_dens[i]))
                 # d rhs / d kappa_i (through Fx_i in the wheel frame)
                 effect = ((s.vx_m_s, slope * cos_d[i] / m), (s.vy_m_s, slope * sin_d[i] / m),
                           (s.yaw_rate_rad_s, slope * (xi * sin_d[i] - yi * cos_d[i]) / Iz),
                           (wheel, -slope * R / Iw))
+                weight = 1.0
+                if lag is not None:
+                    gradients.append(grad)
+                    weight = lag.weights[i]
+                    grad = tuple((col, weight * b) for col, b in grad) + (
+                        (s.index(KAPPA_LAG_STATES[i]), 1.0 - weight),)
                 for row, a in effect:
                     for col, b in grad:
                         entries.append((row, col, a * b))
                 brake_secant = brake[i] / bk.sqrt(omegas[i] * omegas[i] + wb * wb)
                 entries.append((wheel, wheel, -brake_secant / Iw))
-                d_vy = d_vy - c_alpha / (m * v_dens[i])
-                d_r = d_r - c_alpha * xi * xi / (Iz * v_dens[i])
+                d_vy = d_vy - weight * c_alpha / (m * v_dens[i])
+                d_r = d_r - weight * c_alpha * xi * xi / (Iz * v_dens[i])
             entries.append((s.vy_m_s, s.vy_m_s, d_vy))
             entries.append((s.yaw_rate_rad_s, s.yaw_rate_rad_s, d_r))
+            if lag is not None:
+                entries.extend(lag.jacobian_entries(gradients))
 
         if outputs:
             if self.load_transfer:
@@ -361,9 +407,9 @@ class TwoTrack(Model):
                 residual = 0.0 * vx
             o = named_outputs(
                 bk, vx, vy, yaw_rate, ax_body, ay_body, steer,
-                {"front": (0.5 * (alphas[0] + alphas[1]), loads[0] + loads[1],
+                {"front": (0.5 * (tyre_alphas[0] + tyre_alphas[1]), loads[0] + loads[1],
                            forces[0][0] + forces[1][0], forces[0][1] + forces[1][1]),
-                 "rear": (0.5 * (alphas[2] + alphas[3]), loads[2] + loads[3],
+                 "rear": (0.5 * (tyre_alphas[2] + tyre_alphas[3]), loads[2] + loads[3],
                           forces[2][0] + forces[3][0], forces[2][1] + forces[3][1])},
                 drag, rolling, residual, extra=(("rear_steer_angle_rad", rear_steer),))
             angles = ([commanded[i] + loop.steer[i] for i in range(4)] if chassis.steers
@@ -373,13 +419,15 @@ class TwoTrack(Model):
             for i, corner in enumerate(CORNERS):
                 o[f"wheel_steer_angle_{corner}_rad"] = angles[i]
                 o[f"wheel_load_{corner}_n"] = loads[i]
-                o[f"slip_ratio_{corner}"] = kappas[i]
-                o[f"slip_angle_{corner}_rad"] = alphas[i]
+                o[f"slip_ratio_{corner}"] = tyre_kappas[i]
+                o[f"slip_angle_{corner}_rad"] = tyre_alphas[i]
                 o[f"tyre_force_x_{corner}_n"] = forces[i][0]
                 o[f"tyre_force_y_{corner}_n"] = forces[i][1]
                 o[f"aligning_torque_{corner}_n_m"] = forces[i][2]
                 o[f"brake_friction_torque_{corner}_n_m"] = brake_torque[i]
                 o[f"drive_torque_{corner}_n_m"] = drive[i]
+            if lag is not None:
+                o.update(lag.outputs(kappas, alphas))
         warm = warm_start(loads, memo["accelerations"], loop.steer, chassis)
         return Evaluation(derivative, o, entries, warm)
 
@@ -405,7 +453,7 @@ class TwoTrack(Model):
         return o
 
     # ------------------------------------------------------------------ commands
-    def wheel_torques(self, longitudinal_force):
+    def wheel_torques(self, longitudinal_force: ArrayLike) -> tuple[tuple, tuple]:
         """(drive torques (4), brake torques (4)) [N m] for a total longitudinal force command [N]
         (> 0 drive by the drive layout, < 0 brake by the brake balance; the brake-balance
         helper). Works on floats, numpy arrays and CasADi expressions."""
@@ -423,7 +471,8 @@ class TwoTrack(Model):
                    0.5 * (1 - bf) * brake)
         return drive_t, brake_t
 
-    def control(self, steer_angle, longitudinal_force, rear_steer_angle=0.0):
+    def control(self, steer_angle: ArrayLike, longitudinal_force: ArrayLike,
+                rear_steer_angle: ArrayLike = 0.0) -> ArrayLike:
         """Inputs from the high-level command (road-wheel steer [rad], total longitudinal tyre
         force [N], rear steer [rad]); numpy arrays broadcast and stack along the first axis,
         CasADi expressions give a column. A numeric steer beyond max_steer_rad or a non-finite
@@ -444,7 +493,7 @@ class TwoTrack(Model):
         drive, brake = self.wheel_torques(force)
         return np.stack([steer, rear, *np.broadcast_arrays(*drive, *brake)])
 
-    def longitudinal_command(self, u):
+    def longitudinal_command(self, u: ArrayLike) -> ArrayLike:
         """The total longitudinal force command [N] that control() turned into u."""
         u = np.asarray(u, dtype=float)
         R = self.params.wheel_radius_m
@@ -452,7 +501,8 @@ class TwoTrack(Model):
         brake = u[list(self.inputs.indices(*BRAKE_TORQUE_INPUTS))].sum(axis=0)
         return (drive - brake) / R
 
-    def kinematic_state(self, speed_m_s, yaw_rate_rad_s=0.0) -> np.ndarray:
+    def kinematic_state(self, speed_m_s: ArrayLike, yaw_rate_rad_s: ArrayLike = 0.0
+                        ) -> np.ndarray:
         """The state (n,) or (n, M) rolling without slip at forward speed speed_m_s [m/s] and
         yaw rate [rad/s]: every wheel at the speed of its hub, omega_i = (vx - r y_i) / R."""
         x = super().kinematic_state(speed_m_s, yaw_rate_rad_s)
@@ -461,19 +511,22 @@ class TwoTrack(Model):
             x[s.index(name)] = (x[s.vx_m_s] - x[s.yaw_rate_rad_s] * y) / self.params.wheel_radius_m
         return x
 
-    def straight_running(self, speed_m_s):
+    def straight_running(self, speed_m_s: float) -> tuple[np.ndarray, np.ndarray]:
         """(x0, u0): straight running at speed_m_s with the drive balancing the resistances and
         every wheel at its equilibrium slip: an equilibrium of every dynamic state (solved for
         the four wheel speeds and the force command together). speed_m_s [m/s]: finite, > 0."""
         speed = check_speed(speed_m_s)
         R = self.params.wheel_radius_m
         base = self.kinematic_state(speed)
-        # unknowns: the four wheel speeds' offsets from rolling [rad/s], the force command [N]
-        unknown = Layout(WHEEL_SPEED_STATES + ("longitudinal_force_n",), "unknown")
-        wheels = list(self.states.indices(*WHEEL_SPEED_STATES))
-        offsets = list(unknown.indices(*WHEEL_SPEED_STATES))
+        # unknowns: the four wheel speeds' offsets from rolling [rad/s], the lag states (with
+        # relaxation: the kinematic slips) and the force command [N]
+        lags = LAG_STATES if self.relaxation == "on" else ()
+        unknown = Layout(WHEEL_SPEED_STATES + lags + ("longitudinal_force_n",), "unknown")
+        wheels = list(self.states.indices(*WHEEL_SPEED_STATES, *lags))
+        offsets = list(unknown.indices(*WHEEL_SPEED_STATES, *lags))
         index = [self.states.vx_m_s] + wheels
-        scale = np.array([1.0] + [self.params.wheel_inertia_kg_m2 / R] * len(wheels))
+        scale = np.array([1.0] + [self.params.wheel_inertia_kg_m2 / R] * len(WHEEL_SPEED_STATES)
+                         + [1.0] * len(lags))
         resist = -float(self.rhs(base, self.control(0.0, 0.0))[self.states.vx_m_s]) \
             * self.params.mass_kg
 
@@ -494,14 +547,16 @@ class TwoTrack(Model):
         return state(solution.x), self.control(0.0, solution.x[unknown.longitudinal_force_n])
 
 
-def two_track(params, **options) -> TwoTrack:
+def two_track(params: VehicleParameters | str, **options: Any) -> TwoTrack:
     """The two-track model of a vehicle (VehicleParameters or a name/path for vehicle.load).
 
     options: low_speed_m_s (slip regularisation width, default 0.5 m/s), brake_hold_speed_rad_s
     (brake friction regularisation, default 0.05 rad/s), load_transfer (default True),
     load_transfer_iterations (default 2), aligning_torque (default True: the tyres' aligning
     torques act on the yaw moment and the compliance steer), roll ("quasi_static", the default,
-    or "dynamic": the roll degree of freedom).
+    or "dynamic": the roll degree of freedom), relaxation ("off", the default, or "on": the
+    transient tyre, vehicle.relaxation: each wheel's lagged slips kappa_lag_*, alpha_lag_*_rad
+    as states, the tyre forces at them).
     """
     from vehicle.parameters import load
     return TwoTrack(load(params), **options)

@@ -364,7 +364,7 @@ def of_model(model, speed_m_s) -> UndersteerBudget:
     layout = steady_state.unknowns(model)
     m, a, b, L = p.mass_kg, p.cg_to_front_axle_m, p.cg_to_rear_axle_m, p.wheelbase_m
     K = dz[layout.steer_angle_rad] - L / speed ** 2
-    tyres = (p.tyre_front, p.tyre_front, p.tyre_rear, p.tyre_rear)
+    tyres = p.corner_tyres          # each mounted on its side (TYRESIDE)
     own = getattr(model, "budget_tyre_slopes", None)
     slopes = own(value) if own is not None else None
     if slopes is None:

@@ -61,15 +61,18 @@ def handling_diagram(radius, speed, ramp, title, radius_m, speed_m_s, wheelbase_
     if ramp is not None:
         ax.plot(ramp["lateral_acceleration_m_s2"], ramp["steer_angle_rad"] * DEG, "k--", lw=1,
                 label="slow steer ramp simulation (0.1 deg/s)")
-    ax.set_xlabel("lateral acceleration a_y [m/s^2]")
+    ax.set_xlabel("lateral acceleration a_y [m/s²]")
     ax.set_ylabel("steering-wheel angle / overall ratio [deg]")
     ax.set_title("Steer angle (road-wheel basis)")
+    low_end = float(np.min(radius["steer_angle_rad"])) * DEG
+    if low_end > 0.3 * ax.get_ylim()[1]:     # a small radius's branch lies high: room above
+        ax.set_ylim(top=1.75 * ax.get_ylim()[1])
     ax.legend(fontsize=7.5, loc="upper left")
 
     ax = axes[0, 1]
     ax.plot(ay_r, radius["sideslip_angle_rad"] * DEG, "C0-", lw=2, label="constant radius")
     ax.plot(ay_s, speed["sideslip_angle_rad"] * DEG, "C1-", lw=2, label="constant speed")
-    ax.set_xlabel("lateral acceleration a_y [m/s^2]")
+    ax.set_xlabel("lateral acceleration a_y [m/s²]")
     ax.set_ylabel("vehicle sideslip angle at CG [deg]")
     ax.set_title("Sideslip angle")
     ax.legend(fontsize=8)
@@ -79,7 +82,7 @@ def handling_diagram(radius, speed, ramp, title, radius_m, speed_m_s, wheelbase_
     ax.plot(ay_r, radius["slip_angle_rear_rad"] * DEG, "C3-", lw=2, label="rear axle (const. R)")
     ax.plot(ay_s, speed["slip_angle_front_rad"] * DEG, "C2--", lw=1, label="front axle (const. V)")
     ax.plot(ay_s, speed["slip_angle_rear_rad"] * DEG, "C3--", lw=1, label="rear axle (const. V)")
-    ax.set_xlabel("lateral acceleration a_y [m/s^2]")
+    ax.set_xlabel("lateral acceleration a_y [m/s²]")
     ax.set_ylabel("axle slip angle [deg]")
     ax.set_title("Axle slip angles")
     ax.legend(fontsize=8)
@@ -179,7 +182,7 @@ def step_steer(t, steer, yaw_rate, lateral, sideslip, speed, marks, title, road_
     ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], fontsize=8, loc="center right")
     for ax, values, key, label, unit, colour in (
             (axes[0, 1], yaw_rate * DEG, "yaw_rate", "yaw rate", "deg/s", "C1"),
-            (axes[1, 0], lateral, "lateral_acceleration", "lateral acceleration", "m/s^2", "C2")):
+            (axes[1, 0], lateral, "lateral_acceleration", "lateral acceleration", "m/s²", "C2")):
         scale = DEG if key == "yaw_rate" else 1.0
         ax.plot(t, values, colour, lw=2, label=label)
         mark_response(ax, marks["reference_time_s"], marks[key]["steady"] * scale,
@@ -210,14 +213,14 @@ def braking_in_turn(families, title, onset_s, standard_times):
     fig.suptitle(title, fontsize=12)
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(v) for v in families.values())))
     rows = (("yaw_rate_rad_s", DEG, "yaw rate [deg/s]"),
-            ("lateral_acceleration_m_s2", 1.0, "lateral acceleration [m/s^2]"),
+            ("lateral_acceleration_m_s2", 1.0, "lateral acceleration [m/s²]"),
             ("sideslip_angle_rad", DEG, "sideslip angle at CG [deg]"))
     for j, law in enumerate(laws):
         for i, (key, scale, label) in enumerate(rows):
             ax = axes[i, j]
             for colour, (decel, columns, _) in zip(colours, families[law]):
                 ax.plot(columns["time_s"] - onset_s, columns[key] * scale, color=colour,
-                        lw=1.6, label=f"{decel:g} m/s^2")
+                        lw=1.6, label=f"{decel:g} m/s²")
             for tn in standard_times:
                 ax.axvline(tn, color="0.5", lw=0.7, ls="--")
             ax.set_xlabel("time after brake onset [s]")
@@ -232,7 +235,7 @@ def braking_in_turn(families, title, onset_s, standard_times):
         for colour, (decel, columns, circle) in zip(colours, families[law]):
             after = columns["time_s"] >= onset_s
             ax.plot(columns["x_m"][after], columns["y_m"][after], color=colour, lw=1.6,
-                    label=f"{decel:g} m/s^2")
+                    label=f"{decel:g} m/s²")
             extent.append(np.hypot(columns["x_m"][after] - cx, columns["y_m"][after] - cy))
             onset_index = np.argmax(after)
         first = families[law][0][1]
@@ -252,7 +255,7 @@ def braking_in_turn(families, title, onset_s, standard_times):
             after = columns["time_s"] >= onset_s
             deviation = abs(radius) - np.hypot(columns["x_m"] - cx, columns["y_m"] - cy)
             ax.plot(columns["time_s"][after] - onset_s, deviation[after], color=colour, lw=1.6,
-                    label=f"{decel:g} m/s^2")
+                    label=f"{decel:g} m/s²")
         for tn in standard_times:
             ax.axvline(tn, color="0.5", lw=0.7, ls="--")
         ax.set_xlabel("time after brake onset [s]")
@@ -265,17 +268,23 @@ def braking_in_turn(families, title, onset_s, standard_times):
     return fig
 
 
-def bode(frequency_hz, responses, checks, title):
+def bode(frequency_hz, responses, checks, title, main_label="linearised model", others=None):
     """responses: {label: (complex array, unit)} from the linear model; checks: {label:
-    (frequencies, complex array)} from the nonlinear swept-sine run."""
+    (frequencies, complex array)} from the nonlinear swept-sine run; others: {curve label:
+    {label: complex array}}, further linear models drawn dashed (e.g. without relaxation)."""
     labels = list(responses)
     fig, axes = figure(2, len(labels), title, height=7.5)
     for j, label in enumerate(labels):
         values, unit = responses[label]
         gain, phase = axes[0, j], axes[1, j]
-        gain.semilogx(frequency_hz, np.abs(values), "C0", lw=2, label="linearised model")
+        gain.semilogx(frequency_hz, np.abs(values), "C0", lw=2, label=main_label)
         phase.semilogx(frequency_hz, np.degrees(np.unwrap(np.angle(values))), "C0", lw=2,
-                       label="linearised model")
+                       label=main_label)
+        for k, (curve, curves) in enumerate((others or {}).items()):
+            gain.semilogx(frequency_hz, np.abs(curves[label]), f"C{k + 1}", lw=1.6, ls="--",
+                          label=curve)
+            phase.semilogx(frequency_hz, np.degrees(np.unwrap(np.angle(curves[label]))),
+                           f"C{k + 1}", lw=1.6, ls="--", label=curve)
         if label in checks:
             f, h = checks[label]
             gain.semilogx(f, np.abs(h), "C3o", ms=4, label="nonlinear swept sine")
@@ -285,8 +294,8 @@ def bode(frequency_hz, responses, checks, title):
             ph += 2 * np.pi * np.round((reference - ph[0]) / (2 * np.pi))
             phase.semilogx(f, np.degrees(ph), "C3o", ms=4, label="nonlinear swept sine")
         gain.set_xlabel("steer frequency [Hz]")
-        gain.set_ylabel(f"gain [{unit}]")
-        gain.set_title(f"{label}: gain per steer input (steering-wheel angle / ratio)")
+        gain.set_ylabel(f"gain per steer input [{unit}]")
+        gain.set_title(f"{label}: gain")
         phase.set_xlabel("steer frequency [Hz]")
         phase.set_ylabel("phase [deg]")
         phase.set_title(f"{label}: phase")
@@ -303,7 +312,7 @@ def sine_with_dwell(runs, marks, title):
     colours = plt.cm.plasma(np.linspace(0.0, 0.8, len(runs)))
     panels = ((axes[0, 0], "steer_angle_rad", DEG, "road-wheel steer angle [deg]", "Steer input"),
               (axes[0, 1], "yaw_rate_rad_s", DEG, "yaw rate [deg/s]", "Yaw rate"),
-              (axes[1, 0], "lateral_acceleration_m_s2", 1.0, "lateral acceleration [m/s^2]",
+              (axes[1, 0], "lateral_acceleration_m_s2", 1.0, "lateral acceleration [m/s²]",
                "Lateral acceleration"),
               (axes[1, 1], "y_m", 1.0, "lateral displacement of the CG [m]",
                "Lateral displacement"))
@@ -378,7 +387,7 @@ def double_lane_change(course, columns, outlines, reference, title, hit_cones,
     left.grid(True, alpha=0.35)
     right = fig.add_subplot(grid[1, 1])
     right.plot(x, columns["lateral_acceleration_m_s2"], "C4", lw=1.8,
-               label="lateral acceleration [m/s^2]")
+               label="lateral acceleration [m/s²]")
     right.plot(x, columns["yaw_rate_rad_s"] * DEG / 10, "C5", lw=1.8, label="yaw rate / 10 [deg/s]")
     right.plot(x, columns["speed_m_s"], "C7", lw=1.2, label="speed [m/s]")
     if comparison is not None:
@@ -388,7 +397,7 @@ def double_lane_change(course, columns, outlines, reference, title, hit_cones,
         right.plot(other["x_m"], other["yaw_rate_rad_s"] * DEG / 10, "C5", lw=0.8, ls="--",
                    label=f"yaw rate / 10, {comparison[0]}")
     right.set_xlabel("x [m]")
-    right.set_ylabel("m/s^2, deg/s / 10, m/s")
+    right.set_ylabel("m/s², deg/s / 10, m/s")
     right.set_title("Lateral acceleration, yaw rate, speed")
     right.legend(fontsize=8)
     right.grid(True, alpha=0.35)

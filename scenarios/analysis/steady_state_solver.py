@@ -7,6 +7,14 @@ branch of them. The limit is found by natural continuation: step the parameter, 
 the last solution (secant predictor), halve the step on failure until it is below a tolerance;
 the last converged point is the limit (a turning point of the branch or the end of existence of
 steady states).
+
+**Reachable start.** Newton from the slip-free guess converges at road radii and speeds, not
+at a small radius at walking pace (the wheels' spin rows and the large steer make the cold
+start's first step too long). A constant-radius branch therefore reaches its first point
+(R, V0) by continuation from a point where the cold start converges, in speed and then in
+curvature (:func:`vehicle.steady_state.reachable`). V0 = sqrt(a0 R) with a0 = max(start,
+WALKING_PACE_M_S^2 / R): no branch starts below walking pace. A radius the car cannot drive
+at V0 (beyond the steering's lock) is refused with the radius the continuation reached.
 """
 
 from __future__ import annotations
@@ -17,11 +25,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vehicle import steady_state as _steady
+from vehicle.errors import VehicleError
 from vehicle.steady_state import MODES, SteadyState, batched_newton  # noqa: F401 (re-exported)
 
 from scenarios.errors import ScenarioError
 
 STEER_REACH_RAD = 1.2     # a continuation point beyond this road-wheel steer is not accepted
+WALKING_PACE_M_S = 1.0    # the lowest speed a constant-radius branch starts at
 
 
 @dataclass
@@ -48,6 +58,12 @@ class SteadyStateSolver:
         self.unknowns = _steady.unknowns(m)
         self.dynamic = [m.states.index(name) for name in m.dynamic_state_names]
         self.n = m.n_states
+
+    @property
+    def steer_limit_rad(self) -> float:
+        """The largest steer a branch point may have: the steering's lock (max_steer_rad), at
+        most STEER_REACH_RAD."""
+        return min(STEER_REACH_RAD, self.m.params.max_steer_rad)
 
     @property
     def steer_position(self) -> int:
@@ -105,12 +121,15 @@ class SteadyStateSolver:
             z_next = self.newton(guess, parameter_of(s_next), mode)
             if z_next is None and guess is not z:
                 z_next = self.newton(z, parameter_of(s_next), mode)
-            ok = z_next is not None and abs(z_next[self.steer_position]) < STEER_REACH_RAD
+            at_lock = z_next is not None and not abs(z_next[self.steer_position]) <= \
+                self.steer_limit_rad
+            ok = z_next is not None and not at_lock
             if ok and stop_when_decreasing is not None:
                 ok = stop_when_decreasing(z, z_next)
             if not ok:
                 if step <= min_step:
-                    return points, "no steady state beyond (limit)"
+                    return points, ("the steer reaches its lock (limit)" if at_lock else
+                                    "no steady state beyond (limit)")
                 step *= 0.5
                 continue
             s, z = s_next, z_next
@@ -136,12 +155,27 @@ class SteadyStateSolver:
         def parameter_of(centripetal):
             return (math.sqrt(centripetal * radius_m), radius_m)
 
+        start_m_s2 = max(start_m_s2, WALKING_PACE_M_S ** 2 / radius_m)
         speed0 = math.sqrt(start_m_s2 * radius_m)
-        z0 = self.initial_guess(speed0, self.m.params.wheelbase_m / radius_m,
-                                speed0 / radius_m)
+        z0 = self.reachable_start(radius_m, speed0)
         points, reason = self.continuation(parameter_of, start_m_s2, lateral_acceleration_step_m_s2,
                                            maximum_m_s2, min_step_m_s2, z0, "radius")
         return self.curve(points, reason)
+
+    def reachable_start(self, radius_m, speed_m_s):
+        """z of the steady state on radius_m [m] at speed_m_s [m/s]: from the slip-free guess
+        if Newton converges there, else by continuation from a reachable point
+        (vehicle.steady_state.reachable); ScenarioError naming the radius it reached."""
+        steer, yaw_rate = _steady.kinematic_guess(self.m, speed_m_s, "radius", radius_m)
+        z = self.newton(self.initial_guess(speed_m_s, steer, yaw_rate), (speed_m_s, radius_m),
+                        "radius")
+        if z is not None:
+            return z
+        try:
+            return _steady.reachable(self.m, speed_m_s, radius_m, tolerance=self.tolerance,
+                                     max_iterations=self.max_iterations)
+        except VehicleError as error:
+            raise ScenarioError(str(error)) from None
 
     def constant_speed(self, speed_m_s, steer_step_rad=math.radians(0.25),
                        maximum_rad=math.radians(40.0), start_rad=math.radians(0.05),

@@ -32,6 +32,10 @@ vehicle.controls (``brakes``: fixed split, proportioning valve, EBD or ABS, vehi
 * **Lift-off** (``deceleration_source=lift_off``, one run tagged ``lift_off``): the throttle is
   released over brake_ramp_s and the engine's drag alone decelerates (closed throttle in gear,
   vehicle.driveline); the brakes stay off (ESC, if on, may still brake single wheels).
+* ``relaxation`` (default on): the transient tyre (vehicle.relaxation); each tyre's forces lag
+  its slip over its relaxation length (sigma/V, 5-30 ms at 80 km/h), which matters for an ABS
+  cycle; off: the forces follow the slip at once. ``chassis``/``roll`` as in the other
+  manoeuvres (the car's kinematics and compliance, or ``rigid``).
 * ``esc`` is off by default: ISO 7975 evaluates the brake system (with esc=on the response is
   the yaw controller's). ``compare_brakes`` runs a second brake system at the same
   decelerations beside ``brakes`` (the gallery: fixed beside ABS); its metric keys are
@@ -59,7 +63,8 @@ from vehicle import controls as vc
 
 from scenarios.analysis import metrics as mx
 from scenarios.errors import ScenarioError
-from scenarios.registry import MODEL, Parameter, ScenarioResult, scenario, vehicle_model
+from scenarios.registry import (CHASSIS, MODEL, RELAXATION, ROLL, Parameter, ScenarioResult,
+                                scenario, vehicle_model)
 from scenarios.analysis.steady_state_solver import SteadyStateSolver
 
 DEG = 180.0 / math.pi
@@ -284,7 +289,7 @@ HISTORY_KEYS = ("time_s", "x_m", "y_m", "speed_m_s", "yaw_rate_rad_s",
                         choices=("brakes", "lift_off")),
               Parameter("pedal_feedback_gain_1_per_s", 30.0, "1/s", "speed feedback of the "
                         "pedal controller (0: the feedforward alone)", 0.0, 100.0),
-              MODEL, LAWS))
+              MODEL, LAWS, CHASSIS, ROLL, RELAXATION))
 def braking_in_turn(setup, p):
     params = setup.parameters()
     wheelbase = params.wheelbase_m
@@ -302,7 +307,8 @@ def braking_in_turn(setup, p):
                          f"speeds (brakes=abs only)")
         else:
             systems.append(p.compare_brakes)
-    chassis_controls(vehicle_model(params, p.model), p, p.brakes)  # a bad choice fails first
+    chassis_controls(vehicle_model(params, p.model, p.chassis, p.roll, p.relaxation), p,
+                     p.brakes)                                  # a bad choice fails first
     sign = 1.0 if p.turn_direction == "left" else -1.0
     metrics, columns, panels, cases = {}, {}, {}, {}
     for law in laws:
@@ -313,12 +319,14 @@ def braking_in_turn(setup, p):
                 notes.append(f"no friction-ellipse family: {error}")
                 continue
             raise
-        m = vehicle_model(fitted, p.model)
+        m = vehicle_model(fitted, p.model, p.chassis, p.roll, p.relaxation)
         state = initial_circle(m, p.radius_m, p.lateral_acceleration_m_s2, sign)
         prefix = "" if law == laws[0] else f"{law}_"
         metrics[f"{prefix}initial_speed_m_s"] = state.outputs["speed_m_s"]
         metrics[f"{prefix}initial_yaw_rate_rad_s"] = state.outputs["yaw_rate_rad_s"]
         metrics[f"{prefix}initial_steer_angle_deg"] = state.steer_angle_rad * DEG
+        metrics[f"{prefix}initial_steering_wheel_angle_deg"] = (state.steer_angle_rad * DEG
+                                                                * m.steering_ratio)
         for system in systems:
             members = run_family(m, state, chassis_controls(m, p, system), p)
             brake_prefix = "" if system == systems[0] else f"brakes_{system}."
@@ -343,8 +351,9 @@ def braking_in_turn(setup, p):
         raise ScenarioError("no braking-in-turn family could be run")
     what = ("throttle lift-off (engine drag)" if p.deceleration_source == "lift_off"
             else "brakes at the demanded deceleration")
-    title = (f"Braking in a turn (ISO 7975), {params.name}, {p.model}, ESC {p.esc}: R = "
-             f"{p.radius_m:g} m, a_y = {p.lateral_acceleration_m_s2:g} m/s^2, steer held, "
+    title = (f"Braking in a turn (ISO 7975), {params.name}, {p.model}, {p.chassis} chassis, "
+             f"ESC {p.esc}:\nR = "
+             f"{p.radius_m:g} m, a_y = {p.lateral_acceleration_m_s2:g} m/s², steer held, "
              f"{what} from t = 0")
     return ScenarioResult(metrics, columns, figure(panels, title, p), notes=notes, cases=cases)
 
@@ -379,7 +388,7 @@ def figure(panels, title, p):
     fig.suptitle(title, fontsize=12, y=0.995)
     rows = (("yaw_rate_rad_s", DEG, "yaw rate [deg/s]"),
             ("sideslip_angle_rad", DEG, "sideslip angle at CG [deg]"),
-            ("deceleration_m_s2", 1.0, "deceleration -dV/dt [m/s^2]"),
+            ("deceleration_m_s2", 1.0, "deceleration -dV/dt [m/s²]"),
             ("lowest_slip_ratio", 1.0, "lowest wheel slip ratio [-]"))
     axes = np.empty((len(rows), len(systems)), dtype=object)
     for j, system in enumerate(systems):
@@ -424,13 +433,13 @@ def figure(panels, title, p):
                 ok = [a is not None and b is not None for a, b in zip(x, y)]
                 ax.plot([a for a, o in zip(x, ok) if o], [b for b, o in zip(y, ok) if o],
                         color=colour, marker=marker, ls=LAW_STYLES[law][0], lw=1.4, ms=6)
-        ax.set_xlabel("deceleration reached, onset + ramp to 1 s [m/s^2]")
+        ax.set_xlabel("deceleration reached, onset + ramp to 1 s [m/s²]")
         ax.set_ylabel(label)
         ax.set_title(f"ISO 7975 summary: {label.split(' [')[0]}", fontsize=10)
         ax.grid(True, alpha=0.35)
     handles = []
     if not lift_off:
-        handles += [Line2D([], [], color=colours[d], lw=2.2, label=f"{d:g} m/s^2 demanded")
+        handles += [Line2D([], [], color=colours[d], lw=2.2, label=f"{d:g} m/s² demanded")
                     for d in demands]
         handles.append(Line2D([], [], color="0.3", ls=":", lw=1.2,
                               label="demanded profile (dotted)"))
@@ -444,6 +453,6 @@ def figure(panels, title, p):
                        ls="none", ms=7, label=f"{name(system)} (summary)")
                 for system in systems]
     fig.legend(handles=handles, loc="upper center", ncol=min(len(handles), 6), fontsize=9,
-               bbox_to_anchor=(0.5, 0.975), frameon=False)
-    fig.tight_layout(rect=(0, 0, 1, 0.945))
+               bbox_to_anchor=(0.5, 0.966), frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.935))
     return fig

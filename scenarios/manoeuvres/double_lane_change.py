@@ -34,7 +34,10 @@ the exit speed. ``roll_comparison`` (default on, a compliant chassis) drives the
 with the other roll model (the roll degree of freedom against the quasi-static roll) and
 reports that run's metrics under ``roll_<model>.``: the effect of the body's roll dynamics.
 ``search_max_speed=true`` bisects on the entry speed for the
-highest speed passing without cones (``max_passing_speed_m_s``).
+highest speed passing without cones (``max_passing_speed_m_s``). ``relaxation`` (default on):
+the transient tyre (vehicle.relaxation), whose side force lags the slip angle by about
+sigma/V (0.4 m at 20 m/s: 20 ms), which matters at the course's steering frequencies of
+0.5-1 Hz; ``relaxation=off`` drives it with forces that follow the slip at once.
 """
 
 from __future__ import annotations
@@ -46,8 +49,8 @@ import numpy as np
 from scenarios.analysis import plots
 from scenarios.analysis.driver import PreviewDriver, SpeedController, simulate
 from scenarios.errors import ScenarioError
-from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, ROLL, Parameter, ScenarioResult,
-                                scenario, vehicle_model)
+from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, RELAXATION, ROLL, Parameter,
+                                ScenarioResult, scenario, vehicle_model)
 
 DEG = 180.0 / math.pi
 LENGTHS_M = (12.0, 13.5, 11.0, 12.5, 12.0)  # ISO 3888-2:2011 Table 1, sections 1-5
@@ -372,13 +375,13 @@ def bisect_speed(passing, low_m_s, high_m_s, tolerance_m_s):
               Parameter("search_high_m_s", 35.0, "m/s", "highest speed of the search", 3.0,
                         60.0),
               Parameter("search_tolerance_m_s", 0.1, "m/s", "bisection tolerance", 0.01, 5.0),
-              MODEL, COMBINED_SLIP, CHASSIS, ROLL))
+              MODEL, COMBINED_SLIP, CHASSIS, ROLL, RELAXATION))
 def double_lane_change(setup, p):
     if p.search_max_speed and p.search_low_m_s >= p.search_high_m_s:
         raise ScenarioError(f"search_low_m_s = {p.search_low_m_s:g} m/s must be below "
                             f"search_high_m_s = {p.search_high_m_s:g} m/s")
     params = setup.parameters(p.combined_slip)
-    m = vehicle_model(params, p.model, p.chassis, p.roll)
+    m = vehicle_model(params, p.model, p.chassis, p.roll, p.relaxation)
     geometry = Geometry(params)
     track = course(geometry.width, p.run_up_m)
     if p.path == "planned":
@@ -393,7 +396,7 @@ def double_lane_change(setup, p):
     comparison = None
     if p.roll_comparison and p.chassis != "rigid":
         other_roll = "dynamic" if p.roll == "quasi_static" else "quasi_static"
-        other = vehicle_model(params, p.model, p.chassis, other_roll)
+        other = vehicle_model(params, p.model, p.chassis, other_roll, p.relaxation)
         run = drive(other, params, p, track, reference, geometry, p.speed_m_s)
         metrics.update({f"roll_{other_roll}.{key}": value
                         for key, value in run_metrics(other, *run, track, reference).items()})

@@ -13,6 +13,14 @@ order, so this does not change the lateral transfer). Gains are per steer input 
 angle over the overall ratio, the model's input); the steady-state gains per steering-wheel
 angle are reported besides (``*_steady_state_gain_per_steering_wheel_angle_*``). With
 ``roll=dynamic`` the roll mode enters the response.
+
+``relaxation`` (default on): the transient tyre (vehicle.relaxation). A tyre of relaxation
+length sigma follows a slip of frequency f with the lag 1/(1 + j 2 pi f sigma/V): a car tyre's
+0.3-0.6 m give 5-10 deg of phase at 1 Hz and 80 km/h, of the order of the yaw rate's own phase
+there, and the gain above the yaw resonance falls faster; the steady-state gains are the same.
+``relaxation_comparison`` (default on) linearises the car with the other choice as well: a
+dashed second curve in the plot, its columns ``relaxation_<choice>_*`` and its metrics under
+``relaxation_<choice>.`` (e.g. ``relaxation_off.yaw_rate_phase_at_1_hz_deg``).
 """
 
 from __future__ import annotations
@@ -26,8 +34,8 @@ from scenarios.analysis import metrics as mx
 from scenarios.analysis import plots
 from scenarios.analysis.driver import SpeedController, simulate
 from scenarios.errors import ScenarioError
-from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, ROLL, Parameter, ScenarioResult,
-                                scenario, vehicle_model)
+from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, RELAXATION, ROLL, Parameter,
+                                ScenarioResult, scenario, vehicle_model)
 
 OUTPUTS = ("yaw_rate_rad_s", "lateral_acceleration_m_s2")
 
@@ -92,6 +100,46 @@ def chirp_run(m, x0, force, speed, amplitude, f0, f1, duration_s, tail_s, sample
             np.asarray(out["yaw_rate_rad_s"]), np.asarray(out["lateral_acceleration_m_s2"]))
 
 
+def linear_response(m, speed_m_s, frequency_hz):
+    """The linearised model's steer response at straight running: (system, x0, force [N],
+    values (2, F) complex at frequency_hz [Hz] for (yaw rate, lateral acceleration), their
+    steady-state gains (2,), metrics)."""
+    import control
+    system, x0, u0, force = steer_system(m, speed_m_s)
+    response = control.frequency_response(system, 2 * np.pi * frequency_hz, squeeze=False)
+    values = np.asarray(response.complex)[:, 0, :]
+    dc = np.asarray(control.dcgain(system), dtype=float).ravel()
+    metrics = {}
+    for k, (name, unit_key) in enumerate((("yaw_rate", "1_per_s"),
+                                          ("lateral_acceleration", "m_s2_per_rad"))):
+        gain = np.abs(values[k])
+        phase = np.degrees(np.unwrap(np.angle(values[k])))
+        peak_f, peak_ratio = resonance(frequency_hz, gain, abs(dc[k]))
+        metrics[f"{name}_steady_state_gain_{unit_key}"] = float(dc[k])
+        metrics[f"{name}_steady_state_gain_per_steering_wheel_angle_{unit_key}"] = float(
+            dc[k] / m.steering_ratio)
+        metrics[f"{name}_peak_gain_frequency_hz"] = peak_f
+        metrics[f"{name}_peak_to_steady_gain_ratio"] = peak_ratio
+        metrics[f"{name}_bandwidth_hz"] = bandwidth(frequency_hz, gain, abs(dc[k]))
+        for f_at in (0.5, 1.0):
+            tag = f"{f_at:g}".replace(".", "_")
+            g = complex(np.interp(f_at, frequency_hz, values[k].real) +
+                        1j * np.interp(f_at, frequency_hz, values[k].imag))
+            metrics[f"{name}_gain_ratio_at_{tag}_hz"] = abs(g) / abs(dc[k])
+            metrics[f"{name}_phase_at_{tag}_hz_deg"] = float(np.interp(f_at, frequency_hz,
+                                                                       phase))
+    poles = control.poles(system)
+    complex_poles = [s for s in poles if s.imag > 1e-9]
+    if complex_poles:
+        s = min(complex_poles, key=abs)
+        metrics["yaw_natural_frequency_hz"] = abs(s) / (2 * math.pi)
+        metrics["yaw_damping_ratio"] = -s.real / abs(s)
+    else:
+        metrics["yaw_natural_frequency_hz"] = None
+        metrics["yaw_damping_ratio"] = None
+    return system, x0, force, values, dc, metrics
+
+
 @scenario("frequency_response",
           "Yaw-rate and a_y gain/phase vs steer frequency (python-control), checked by a "
           "nonlinear swept sine",
@@ -105,7 +153,10 @@ def chirp_run(m, x0, force, speed, amplitude, f0, f1, duration_s, tail_s, sample
               Parameter("chirp_duration_s", 30.0, "s", "swept sine: sweep duration", 2.0, 300.0),
               Parameter("chirp_lateral_acceleration_m_s2", 0.5, "m/s^2",
                         "swept sine: steady-state a_y of its steer amplitude", 0.01, 3.0),
-              MODEL, COMBINED_SLIP, CHASSIS, ROLL))
+              Parameter("relaxation_comparison", True, "-",
+                        "linearise the car again with the other relaxation choice (on / off): "
+                        "a second curve, its metrics under relaxation_<choice>."),
+              MODEL, COMBINED_SLIP, CHASSIS, ROLL, RELAXATION))
 def frequency_response(setup, p):
     import control
     if p.frequency_min_hz >= p.frequency_max_hz:
@@ -115,44 +166,28 @@ def frequency_response(setup, p):
         raise ScenarioError(f"parameter chirp_start_hz = {p.chirp_start_hz:g} Hz is invalid; "
                             f"expected less than chirp_end_hz = {p.chirp_end_hz:g} Hz")
     params = setup.parameters(p.combined_slip)
-    m = vehicle_model(params, p.model, p.chassis, p.roll)
-    system, x0, u0, force = steer_system(m, p.speed_m_s)
+    m = vehicle_model(params, p.model, p.chassis, p.roll, p.relaxation)
     frequency = np.logspace(math.log10(p.frequency_min_hz), math.log10(p.frequency_max_hz), 400)
-    response = control.frequency_response(system, 2 * np.pi * frequency, squeeze=False)
-    values = np.asarray(response.complex)[:, 0, :]
-    dc = np.asarray(control.dcgain(system), dtype=float).ravel()
-    metrics = {}
+    system, x0, force, values, dc, metrics = linear_response(m, p.speed_m_s, frequency)
     labels = {"yaw_rate": ("1_per_s", "1/s"), "lateral_acceleration": ("m_s2_per_rad",
                                                                         "(m/s^2)/rad")}
-    for k, (name, (unit_key, _)) in enumerate(labels.items()):
-        gain = np.abs(values[k])
-        phase = np.degrees(np.unwrap(np.angle(values[k])))
-        peak_f, peak_ratio = resonance(frequency, gain, abs(dc[k]))
-        metrics[f"{name}_steady_state_gain_{unit_key}"] = float(dc[k])
-        metrics[f"{name}_steady_state_gain_per_steering_wheel_angle_{unit_key}"] = float(
-            dc[k] / m.steering_ratio)
-        metrics[f"{name}_peak_gain_frequency_hz"] = peak_f
-        metrics[f"{name}_peak_to_steady_gain_ratio"] = peak_ratio
-        metrics[f"{name}_bandwidth_hz"] = bandwidth(frequency, gain, abs(dc[k]))
-        for f_at in (0.5, 1.0):
-            tag = f"{f_at:g}".replace(".", "_")
-            g = complex(np.interp(f_at, frequency, values[k].real) +
-                        1j * np.interp(f_at, frequency, values[k].imag))
-            metrics[f"{name}_gain_ratio_at_{tag}_hz"] = abs(g) / abs(dc[k])
-            metrics[f"{name}_phase_at_{tag}_hz_deg"] = float(np.interp(f_at, frequency, phase))
-    poles = control.poles(system)
-    complex_poles = [s for s in poles if s.imag > 1e-9]
-    if complex_poles:
-        s = min(complex_poles, key=abs)
-        metrics["yaw_natural_frequency_hz"] = abs(s) / (2 * math.pi)
-        metrics["yaw_damping_ratio"] = -s.real / abs(s)
-    else:
-        metrics["yaw_natural_frequency_hz"] = None
-        metrics["yaw_damping_ratio"] = None
     columns = {"frequency_hz": frequency}
     for k, name in enumerate(labels):
         columns[f"{name}_gain"] = np.abs(values[k])
         columns[f"{name}_phase_deg"] = np.degrees(np.unwrap(np.angle(values[k])))
+    others = {}
+    if p.relaxation_comparison:     # the same car with the other transient-tyre choice
+        other = "off" if p.relaxation == "on" else "on"
+        m_other = vehicle_model(params, p.model, p.chassis, p.roll, other)
+        *_, values_other, _, metrics_other = linear_response(m_other, p.speed_m_s, frequency)
+        metrics.update({f"relaxation_{other}.{key}": value
+                        for key, value in metrics_other.items()})
+        for k, name in enumerate(labels):
+            columns[f"relaxation_{other}_{name}_gain"] = np.abs(values_other[k])
+            columns[f"relaxation_{other}_{name}_phase_deg"] = np.degrees(
+                np.unwrap(np.angle(values_other[k])))
+        others[f"linearised model, relaxation {other}"] = {
+            label: values_other[k] for k, label in enumerate(plots_labels())}
     checks = {}
     if p.check:
         amplitude = p.chirp_lateral_acceleration_m_s2 / abs(dc[1])
@@ -177,10 +212,13 @@ def frequency_response(setup, p):
         metrics["check_max_phase_difference_deg"] = worst_phase
         metrics["check_steer_amplitude_deg"] = math.degrees(amplitude)
     responses = {label: (values[k], unit) for k, (label, unit) in
-                 enumerate(zip(plots_labels(), ("1/s", "(m/s^2)/rad")))}
+                 enumerate(zip(plots_labels(), ("1/s", "(m/s²)/rad")))}
     title = (f"Frequency response to steering, {params.name}, {m.name}, {p.chassis} chassis, "
-             f"{p.speed_m_s:g} m/s (straight running)")
-    figure = plots.bode(frequency, responses, checks, title)
+             f"{p.speed_m_s:g} m/s (straight running)\nsteer input: steering-wheel angle / "
+             f"overall ratio; tyre relaxation {p.relaxation}"
+             + (", dashed: the other choice" if others else ""))
+    figure = plots.bode(frequency, responses, checks, title,
+                        f"linearised model, relaxation {p.relaxation}", others)
     return ScenarioResult(metrics, columns, figure)
 
 

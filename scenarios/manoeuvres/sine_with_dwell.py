@@ -1,11 +1,21 @@
 """Sine with dwell (FMVSS No. 126, 49 CFR 571.126 S7.9; UN Regulation No. 140 annex 3).
 
 From straight running at 80 km/h the throttle is released at the beginning of steer (BOS; in
-gear: the engine's drag, vehicle.driveline) and the road-wheel steer follows a 0.7 Hz sine:
+gear: the engine's drag, vehicle.driveline) and the steering-wheel angle follows a 0.7 Hz sine:
 three quarters of a cycle (to the second peak), a 500 ms dwell at that peak, the last quarter
-back to zero. The amplitude is a multiple ("scalar", 1.5 ... 6.5 in the standard) of the steer
-that gives 0.3 g in steady state at the test speed (the standard finds it with a slowly
-increasing steer; here the steady state is solved directly). Metrics per amplitude:
+back to zero. The amplitude is a multiple ("scalar", 1.5 ... 6.5 in the standard) of the
+steering-wheel angle that gives 0.3 g in steady state at the test speed (the standard finds it
+with a slowly increasing steer; here the steady state is solved directly). The model's steer
+input is the steering-wheel angle over the overall ratio (issue 12: the road wheels turn by it
+plus the compliance steer of the chassis; ``chassis=rigid`` for the planar rigid car); the
+metrics give it in steering-wheel degrees (``steering_wheel_angle_for_0_3_g_deg``,
+``amplitude_*.steering_wheel_amplitude_deg``) beside the road-wheel basis
+(``steer_for_0_3_g_deg``). ``relaxation`` (default on): the transient tyre (vehicle.relaxation),
+each tyre's forces lag its slip over its relaxation length (sigma/V, 5-30 ms at 80 km/h), which
+matters for a 0.7 Hz steer and the ESC's brake pulses; off: the forces follow the slip at once.
+``roll_comparison`` (default on, a compliant chassis) runs the largest amplitude again with the
+other roll model (the roll degree of freedom against the quasi-static roll) and reports it under
+``roll_<model>.``: the effect of the body's roll dynamics. Metrics per amplitude:
   * yaw-rate ratios psi_dot(COS + 1.00 s)/psi_dot_peak and psi_dot(COS + 1.75 s)/psi_dot_peak,
     with COS the completion of steer and psi_dot_peak the first peak of yaw rate after the
     steer reversal (the standard's limits: at most 0.35 and 0.20, S5.2.1 and S5.2.2);
@@ -32,8 +42,8 @@ from vehicle import controls as vc
 
 from scenarios.analysis import metrics as mx
 from scenarios.errors import ScenarioError
-from scenarios.registry import (COMBINED_SLIP, MODEL, Parameter, ScenarioResult, scenario,
-                                vehicle_model)
+from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, RELAXATION, ROLL, Parameter,
+                                ScenarioResult, scenario, vehicle_model)
 from scenarios.manoeuvres.step_steer import target_steady_state
 
 FREQUENCY_HZ = 0.7
@@ -129,10 +139,13 @@ def amplitude_metrics(t, data, factor, amplitude, sign, completion):
                         "by side (the single track: off only)", choices=("on", "off", "both")),
               Parameter("brakes", "abs", "-", "brake system ESC acts through (vehicle.brakes)",
                         choices=BRAKE_SYSTEMS),
-              MODEL, COMBINED_SLIP))
+              Parameter("roll_comparison", True, "-",
+                        "run the largest amplitude again with the other roll model (quasi-static"
+                        " / dynamic) and report it under roll_<model>. (compliant chassis)"),
+              MODEL, COMBINED_SLIP, CHASSIS, ROLL, RELAXATION))
 def sine_with_dwell(setup, p):
     params = setup.parameters(p.combined_slip)
-    m = vehicle_model(params, p.model)
+    m = vehicle_model(params, p.model, p.chassis, p.roll, p.relaxation)
     settings = ("off", "on") if p.esc == "both" else (p.esc,)
     notes = []
     controls = {}
@@ -150,9 +163,9 @@ def sine_with_dwell(setup, p):
     steer_03g = reference.steer_angle_rad
     sign = 1.0 if p.initial_direction == "left" else -1.0
     max_steer = params.max_steer_rad
-    x0, u0 = m.straight_running(p.speed_m_s)
-    force0 = float(m.longitudinal_command(u0))
-    metrics = {"steer_for_0_3_g_deg": math.degrees(steer_03g)}
+    ratio = m.steering_ratio
+    metrics = {"steer_for_0_3_g_deg": math.degrees(steer_03g),
+               "steering_wheel_angle_for_0_3_g_deg": math.degrees(steer_03g) * ratio}
     runs, columns, cases = {}, {}, {}
     completion = None
     for factor in p.amplitude_factors:
@@ -161,51 +174,82 @@ def sine_with_dwell(setup, p):
                                 f"{math.degrees(abs(factor * steer_03g)):.3g} deg beyond the "
                                 f"vehicle's max_steer_rad {math.degrees(max_steer):.3g} deg; "
                                 f"expected a factor up to {max_steer / steer_03g:.3g}")
+    def run_one(model, control, factor):
+        """(values, data) of one amplitude on model under control, or (None, message)."""
+        amplitude = sign * factor * steer_03g
+        steer, completion = steer_profile(amplitude, START_S)
+        t_end = completion + 2.0
+        samples = int(round(t_end / p.sample_time_s)) + 1
+        start, start_u = model.straight_running(p.speed_m_s)
+        result = vehicle.simulate(model, start, t_end,
+                                  driver(control, steer, float(model.longitudinal_command(
+                                      start_u)), START_S),
+                                  t_eval=np.linspace(0.0, t_end, samples),
+                                  max_step=p.sample_time_s)
+        data = {k: np.asarray(v) for k, v in result.to_columns().items()}
+        t = data["time_s"]
+        if result.status != "success" or t[-1] < completion + 1.75 - 1e-9:
+            return None, f"{result.status}: {result.message}", completion
+        values = amplitude_metrics(t, data, factor, amplitude, sign, completion)
+        values["steering_wheel_amplitude_deg"] = math.degrees(abs(amplitude)) * ratio
+        data["steering_wheel_angle_rad"] = data["steer_angle_rad"] * ratio
+        return values, data, completion
+
     for setting in settings:
         prefix = f"esc_{setting}." if len(settings) > 1 else ""
         column_prefix = f"esc_{setting}_" if len(settings) > 1 else ""
         runs[setting] = []
         for factor in p.amplitude_factors:
-            amplitude = sign * factor * steer_03g
-            steer, completion = steer_profile(amplitude, START_S)
-            t_end = completion + 2.0
-            samples = int(round(t_end / p.sample_time_s)) + 1
-            result = vehicle.simulate(m, x0, t_end,
-                                      driver(controls[setting], steer, force0, START_S),
-                                      t_eval=np.linspace(0.0, t_end, samples),
-                                      max_step=p.sample_time_s)
-            data = {k: np.asarray(v) for k, v in result.to_columns().items()}
             tag = f"{prefix}amplitude_{key_number(factor)}"
-            t = data["time_s"]
-            if result.status != "success" or t[-1] < completion + 1.75 - 1e-9:
-                metrics[f"{tag}.integration"] = f"{result.status}: {result.message}"
+            values, data, completion = run_one(m, controls[setting], factor)
+            if values is None:
+                metrics[f"{tag}.integration"] = data
                 continue
-            values = amplitude_metrics(t, data, factor, amplitude, sign, completion)
             for key, value in values.items():
                 metrics[f"{tag}.{key}"] = value
             runs[setting].append((factor, values, data))
             cases[f"{column_prefix}amplitude_{key_number(factor)}_"] = {
                 "esc": setting, "amplitude_factor": float(factor)}
-            for key in ("time_s", "steer_angle_rad", "yaw_rate_rad_s",
+            for key in ("time_s", "steering_wheel_angle_rad", "steer_angle_rad", "yaw_rate_rad_s",
                         "lateral_acceleration_m_s2", "sideslip_angle_rad", "speed_m_s", "x_m",
                         "y_m"):
                 columns[f"{column_prefix}amplitude_{key_number(factor)}_{key}"] = data[key]
         if runs[setting]:
             metrics[f"{prefix}passed" if prefix else "all_passed"] = all(
                 v["passed"] for _, v, _ in runs[setting])
+    # the body's roll dynamics: the largest amplitude again with the other roll model
+    comparison = {}
+    if p.roll_comparison and p.chassis != "rigid":
+        other_roll = "dynamic" if p.roll == "quasi_static" else "quasi_static"
+        other = vehicle_model(params, p.model, p.chassis, other_roll, p.relaxation)
+        factor = max(p.amplitude_factors)
+        for setting in settings:
+            prefix = f"esc_{setting}." if len(settings) > 1 else ""
+            tag = f"roll_{other_roll}.{prefix}amplitude_{key_number(factor)}"
+            control = vc.chassis(other, brakes=p.brakes, esc=setting == "on")
+            values, data, _ = run_one(other, control, factor)
+            if values is None:
+                metrics[f"{tag}.integration"] = data
+                continue
+            metrics.update({f"{tag}.{key}": value for key, value in values.items()})
+            comparison[setting] = (f"roll {other_roll.replace('_', '-')}, {factor:g} A", data)
     if not any(runs.values()):
         raise ScenarioError("no sine-with-dwell run completed")
-    title = (f"Sine with dwell (FMVSS 126), {params.name}, {m.name}, {p.speed_m_s:g} m/s, "
-             f"0.7 Hz, 0.5 s dwell, throttle released at BOS, {p.brakes} brakes")
-    return ScenarioResult(metrics, columns, figure(runs, completion, title), notes=notes,
-                          cases=cases)
+    title = (f"Sine with dwell (FMVSS 126), {params.name}, {m.name}, {p.chassis} chassis, "
+             f"{p.speed_m_s:g} m/s,\n0.7 Hz, 0.5 s dwell, throttle released at BOS, {p.brakes} "
+             f"brakes; steering wheel for 0.3 g: "
+             f"{metrics['steering_wheel_angle_for_0_3_g_deg']:.1f} deg")
+    return ScenarioResult(metrics, columns, figure(runs, completion, title, comparison),
+                          notes=notes, cases=cases)
 
 
 # ---------------------------------------------------------------------- the figure
 
-def figure(runs, completion, title):
+def figure(runs, completion, title, comparison=None):
     """One column per ESC setting (the same y-limits across a row), the FMVSS 126 limits and
-    times marked, a pass/fail table, one legend."""
+    times marked, a pass/fail table, one legend; ``comparison`` {setting: (label, data)}: the
+    other roll model's run, dashed black."""
+    comparison = comparison or {}
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
@@ -216,7 +260,7 @@ def figure(runs, completion, title):
                              squeeze=False, sharex=True, sharey="row",
                              gridspec_kw={"height_ratios": (1, 1, 1, 1, 0.55)})
     fig.suptitle(title, fontsize=12, y=0.995)
-    rows = (("steer_angle_rad", 180 / math.pi, "road-wheel steer angle [deg]"),
+    rows = (("steering_wheel_angle_rad", 180 / math.pi, "steering-wheel angle [deg]"),
             ("yaw_rate_rad_s", 180 / math.pi, "yaw rate [deg/s]"),
             ("sideslip_angle_rad", 180 / math.pi, "sideslip angle at CG [deg]"),
             ("y_m", 1.0, "lateral displacement of the CG [m]"))
@@ -228,6 +272,9 @@ def figure(runs, completion, title):
             ax = axes[i, j]
             for factor, _, data in runs[setting]:
                 ax.plot(data["time_s"], data[key] * scale, color=colours[factor], lw=1.6)
+            if setting in comparison:
+                data = comparison[setting][1]
+                ax.plot(data["time_s"], data[key] * scale, color="k", lw=1.0, ls="--")
             for when, style, _ in marks:
                 ax.axvline(when, color="0.35", lw=0.9, ls=style)
             if key == "y_m":
@@ -266,9 +313,12 @@ def figure(runs, completion, title):
                for f in factors]
     handles += [Line2D([], [], color="0.35", ls=style, lw=1.0, label=text)
                 for _, style, text in marks]
+    if comparison:
+        handles.append(Line2D([], [], color="k", ls="--", lw=1.0,
+                              label=next(iter(comparison.values()))[0]))
     handles.append(Line2D([], [], color="C2", ls="--", lw=1.0, label="BOS + 1.07 s"))
     handles.append(Line2D([], [], color="C2", ls=":", lw=1.0, label="1.83 m minimum"))
     fig.legend(handles=handles, loc="upper center", ncol=4, fontsize=9,
-               bbox_to_anchor=(0.5, 0.978), frameon=False)
-    fig.tight_layout(rect=(0, 0, 1, 0.94))
+               bbox_to_anchor=(0.5, 0.968), frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
     return fig

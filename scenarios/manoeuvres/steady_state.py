@@ -25,6 +25,17 @@ Definitions (ISO 4138:2021; Pacejka, Tyre and Vehicle Dynamics, 3rd ed., sect. 1
     under ``tyre_variant.understeer_budget.*``: what the tyre change does and what the chassis
     does with it;
   * sideslip gradient d(beta)/d(a_y), same range, deg/g;
+  * **which test**: every gradient is reported for both ISO 4138 tests, under distinct names:
+    ``constant_radius_*`` (R held, speed rising) and ``constant_speed_*`` (V held, steer
+    rising), e.g. ``constant_radius_understeer_gradient_deg_per_g`` and
+    ``constant_speed_understeer_gradient_deg_per_g``. They differ by the yaw-velocity term: at
+    constant speed the path curvature r/V grows with a_y, so d(delta)/d(a_y) = K + L/V^2 and
+    d(beta)/d(a_y) gains b/V^2 (b the CG to rear-axle distance; the slip-free sideslip b r/V),
+    while at constant radius L/R and b/R are constant. K itself agrees in the linear range
+    (the delta - L/R definition removes the term); the sideslip gradients do not. The older
+    keys without a prefix (``understeer_gradient_deg_per_g``, ``sideslip_gradient_deg_per_g``,
+    ``steering_wheel_angle_gradient_deg_per_g``, ``roll_gradient_deg_per_g``) keep meaning the
+    constant-radius test's;
   * characteristic speed sqrt(L/K) for K > 0 (the speed of maximum yaw-rate gain),
     critical speed sqrt(-L/K) for K < 0 (the speed at which the yaw-rate gain becomes
     infinite); each null when it does not exist;
@@ -129,10 +140,23 @@ def variant_model(m, params, p):
     return vehicle_model(varied, p.model, p.chassis, p.roll)
 
 
+def smallest_radius_check(setup, p):
+    """radius_m refused below the car's smallest turning radius (the slip-free turn at the
+    steering's lock, vehicle.steady_state.smallest_radius_m), before the run."""
+    params = setup.parameters()
+    smallest = vehicle.steady_state.smallest_radius_m(params)
+    if not p.radius_m >= smallest:
+        raise ScenarioError(f"parameter radius_m = {p.radius_m:g} m is below the smallest turning "
+                            f"radius of {params.name}, {smallest:.3g} m (slip-free at the "
+                            f"steering lock {math.degrees(params.max_steer_rad):.1f} deg); "
+                            f"expected a radius in [{smallest:.3g}, 10000] m")
+
+
 @scenario("steady_state_cornering",
           "ISO 4138 steady circular driving: handling diagram, understeer gradient, max a_y",
           parameters=(
-              Parameter("radius_m", 100.0, "m", "constant-radius test radius", 1.0, 10000.0),
+              Parameter("radius_m", 100.0, "m", "constant-radius test radius", None, 10000.0,
+                        low_text="the car's smallest turning radius"),
               Parameter("speed_m_s", 22.22, "m/s", "constant-speed test speed (80 km/h)", 1.0,
                         90.0),
               Parameter("linear_range_m_s2", 2.0, "m/s^2",
@@ -143,28 +167,28 @@ def variant_model(m, params, p):
               Parameter("budget_tyre_variant", "cornering_stiffness=0.85", "-",
                         "tyre variant (quantity=factor,... of tyre.Tyre.variant, both axles) "
                         "whose understeer budget is shown beside the car's; none: no variant"),
-              MODEL, COMBINED_SLIP, CHASSIS, ROLL))
+              MODEL, COMBINED_SLIP, CHASSIS, ROLL), check=smallest_radius_check)
 def steady_state_cornering(setup, p):
     params = setup.parameters(p.combined_slip)
     m = vehicle_model(params, p.model, p.chassis, p.roll)
     wheelbase = params.wheelbase_m
     gravity = vehicle.GRAVITY_M_S2
-    if p.radius_m < wheelbase:
-        raise ScenarioError(f"parameter radius_m = {p.radius_m:g} m is below the wheelbase "
-                            f"{wheelbase:g} m; expected a radius in [{wheelbase:g}, 10000] m")
     solver = SteadyStateSolver(m)
     radius = solver.constant_radius(p.radius_m)
     speed = solver.constant_speed(p.speed_m_s)
     for name, curve in (("constant radius", radius), ("constant speed", speed)):
         if curve["lateral_acceleration_m_s2"].max() < p.linear_range_m_s2:
+            which = "radius_m" if name == "constant radius" else "speed_m_s"
             raise ScenarioError(f"the {name} branch ends at a_y = "
                                 f"{curve['lateral_acceleration_m_s2'].max():.3g} m/s^2, below the "
-                                f"linear range {p.linear_range_m_s2:g} m/s^2 ({curve.limit_reason})")
+                                f"linear range {p.linear_range_m_s2:g} m/s^2 "
+                                f"({curve.limit_reason}); expected a {which} whose branch "
+                                f"passes linear_range_m_s2 (or a smaller linear_range_m_s2)")
     understeer, sideslip = gradients(radius, wheelbase, gravity, p.linear_range_m_s2)
     characteristic, critical = speeds(understeer, wheelbase, gravity)
     understeer_s, sideslip_s = gradients(speed, wheelbase, gravity, p.linear_range_m_s2)
     metrics = {
-        "understeer_gradient_deg_per_g": understeer,
+        "understeer_gradient_deg_per_g": understeer,        # the constant-radius ones, as ever
         "sideslip_gradient_deg_per_g": sideslip,
         "max_lateral_acceleration_m_s2": float(radius["lateral_acceleration_m_s2"].max()),
         "characteristic_speed_m_s": characteristic,
@@ -174,11 +198,14 @@ def steady_state_cornering(setup, p):
         "constant_speed_max_lateral_acceleration_m_s2":
             float(speed["lateral_acceleration_m_s2"].max()),
         "max_lateral_acceleration_speed_m_s": float(radius["speed_m_s"][-1]),
+        "constant_radius_understeer_gradient_deg_per_g": understeer,
+        "constant_radius_sideslip_gradient_deg_per_g": sideslip,
     }
     ratio = m.params.steering.ratio
     road_wheel, _ = gradients(radius, wheelbase, gravity, p.linear_range_m_s2,
                               "road_wheel_angle_front_rad")
     metrics["road_wheel_understeer_gradient_deg_per_g"] = road_wheel
+    metrics["constant_radius_steering_wheel_angle_gradient_deg_per_g"] = ratio * understeer
     metrics["steering_wheel_angle_gradient_deg_per_g"] = ratio * understeer
     metrics["constant_speed_steering_wheel_angle_gradient_deg_per_g"] = ratio * gradient_of(
         speed, "steer_angle_rad", gravity, p.linear_range_m_s2)
@@ -188,6 +215,9 @@ def steady_state_cornering(setup, p):
                            speed["yaw_rate_rad_s"][in_range], 0.0, np.inf))
     metrics["roll_gradient_deg_per_g"] = gradient_of(radius, "roll_angle_rad", gravity,
                                                      p.linear_range_m_s2)
+    metrics["constant_radius_roll_gradient_deg_per_g"] = metrics["roll_gradient_deg_per_g"]
+    metrics["constant_speed_roll_gradient_deg_per_g"] = gradient_of(
+        speed, "roll_angle_rad", gravity, p.linear_range_m_s2)
     budget, terms, total, _ = budget_metrics(m, p.speed_m_s)
     metrics.update(budget)
     metrics["linear_understeer_gradient_deg_per_g"] = total
@@ -246,7 +276,7 @@ def steady_state_cornering(setup, p):
     title = (f"Steady-state cornering (ISO 4138), {params.name}"
              f", {m.name}, {p.chassis} chassis: K = {understeer:.2f} deg/g, "
              f"steering-wheel angle gradient {ratio * understeer:.1f} deg/g, a_y,max = "
-             f"{metrics['max_lateral_acceleration_m_s2']:.2f} m/s^2")
+             f"{metrics['max_lateral_acceleration_m_s2']:.2f} m/s²")
     figure = plots.handling_diagram(radius.columns, speed.columns, ramp_columns, title, p.radius_m,
                                     p.speed_m_s, wheelbase, gravity, budgets=budgets,
                                     budget_total=totals)

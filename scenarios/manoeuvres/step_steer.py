@@ -14,6 +14,17 @@ steering-wheel angle over the ratio), per steering-wheel angle
 (``yaw_rate_gain_per_steering_wheel_angle_1_per_s``, ISO 7401's) and per mean front road-wheel
 angle in the steady state (``yaw_rate_gain_per_road_wheel_angle_1_per_s``, after the compliance
 steer); ``steering_wheel_angle_deg`` is the step's steering-wheel angle.
+
+``relaxation`` (default on): the transient tyre (vehicle.relaxation). A tyre's side force builds
+up over its relaxation length sigma (0.3-0.6 m for a car tyre), so after a step of steer it lags
+by about sigma/V (15-30 ms at 80 km/h): the early response is delayed by about that much
+(``*_half_response_time_s``, 50 % of the steer to 50 % of the steady-state response, grows by
+0.4-1.5 sigma/V), while the ISO 7401 response time (to 90 %) hardly changes, because the rear
+tyres' lag also takes yaw damping away (a larger overshoot, an earlier peak: measured on the
+sedan at 80 km/h, 4 m/s^2, 0.155 s with and without). ``relaxation=off`` gives tyre forces that
+follow the slip at once (the lateral acceleration then jumps with the steer). The steady state
+is the same either way (vehicle.steady_state: at equilibrium the lagged slip is the kinematic
+one).
 """
 
 from __future__ import annotations
@@ -27,8 +38,8 @@ from scenarios.analysis import metrics as mx
 from scenarios.analysis import plots
 from scenarios.analysis.driver import SpeedController, simulate
 from scenarios.errors import ScenarioError
-from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, ROLL, Parameter, ScenarioResult,
-                                scenario, vehicle_model)
+from scenarios.registry import (CHASSIS, COMBINED_SLIP, MODEL, RELAXATION, ROLL, Parameter,
+                                ScenarioResult, scenario, vehicle_model)
 
 DIRECTION = Parameter("steer_direction", "left", "-", "direction of the steer input",
                       choices=("left", "right"))
@@ -43,10 +54,10 @@ def target_steady_state(m, speed_m_s, lateral_acceleration_m_s2):
     try:
         for ay in np.linspace(0.0, lateral_acceleration_m_s2, steps)[1:]:
             state = steady_state.solve(m, speed_m_s, "lateral_acceleration", ay, guess=state)
-    except VehicleError:
+    except VehicleError as error:
         raise ScenarioError(f"lateral acceleration {lateral_acceleration_m_s2:g} m/s^2 is not "
-                            f"reachable in steady state at {speed_m_s:g} m/s (no steady state "
-                            f"found); expected a smaller value") from None
+                            f"reachable in steady state at {speed_m_s:g} m/s ({error}); "
+                            f"expected a smaller value") from None
     return state
 
 
@@ -60,7 +71,7 @@ def response_marks(t, y, reference, window):
 def run_step(setup, p, params=None):
     """Simulate the step steer; returns (model, result, target steady state, steer angle)."""
     params = params or setup.parameters(p.combined_slip)
-    m = vehicle_model(params, p.model, p.chassis, p.roll)
+    m = vehicle_model(params, p.model, p.chassis, p.roll, p.relaxation)
     sign = 1.0 if p.steer_direction == "left" else -1.0
     target = target_steady_state(m, p.speed_m_s, sign * p.lateral_acceleration_m_s2)
     x0, u0 = m.straight_running(p.speed_m_s)
@@ -93,7 +104,7 @@ def run_step(setup, p, params=None):
               Parameter("steady_window_s", 1.0, "s", "window at the end for the steady state",
                         0.1, 10.0),
               Parameter("sample_time_s", 0.005, "s", "output sample interval", 0.0005, 0.05),
-              DIRECTION, MODEL, COMBINED_SLIP, CHASSIS, ROLL))
+              DIRECTION, MODEL, COMBINED_SLIP, CHASSIS, ROLL, RELAXATION))
 def step_steer(setup, p):
     if p.steady_window_s >= p.duration_s - p.ramp_time_s:
         raise ScenarioError(f"parameter steady_window_s = {p.steady_window_s:g} s is invalid; "
@@ -110,6 +121,10 @@ def step_steer(setup, p):
                                             p.steady_window_s))
     metrics.update(mx.step_response_metrics(t, lateral, steer, "lateral_acceleration",
                                             "m_s2_per_rad", p.steady_window_s))
+    reference = mx.input_reference_time(t, steer)
+    for name, y in (("yaw_rate", yaw), ("lateral_acceleration", lateral)):
+        steady = mx.steady_state_value(t, y, p.steady_window_s)
+        metrics[f"{name}_half_response_time_s"] = mx.response_time(t, y, reference, steady, 0.5)
     metrics["steer_angle_deg"] = math.degrees(steer_end)
     ratio = m.steering_ratio
     metrics["steering_wheel_angle_deg"] = math.degrees(ratio * steer_end)
@@ -129,15 +144,15 @@ def step_steer(setup, p):
     metrics["sideslip_steady_state_deg"] = math.degrees(
         mx.steady_state_value(t, np.asarray(out["sideslip_angle_rad"]), p.steady_window_s))
     metrics["final_speed_m_s"] = float(np.asarray(out["speed_m_s"])[-1])
-    reference = mx.input_reference_time(t, steer)
     marks = {"reference_time_s": reference,
              "yaw_rate": response_marks(t, yaw, reference, p.steady_window_s),
              "lateral_acceleration": response_marks(t, lateral, reference, p.steady_window_s)}
     columns = result.to_columns()
     title = (f"Step steer (ISO 7401), {m.params.name}, {m.name}, {p.chassis} chassis, "
-             f"{p.speed_m_s:g} m/s, a_y = {p.lateral_acceleration_m_s2:g} m/s^2, "
+             f"\n{p.speed_m_s:g} m/s, a_y = {p.lateral_acceleration_m_s2:g} m/s², "
              f"steering-wheel angle {math.degrees(ratio * steer_end):.1f} deg")
     figure = plots.step_steer(t, steer, yaw, lateral, np.asarray(out["sideslip_angle_rad"]),
                               np.asarray(out["speed_m_s"]), marks, title,
                               np.asarray(out["road_wheel_angle_front_rad"]), ratio)
-    return ScenarioResult(metrics, columns, figure)
+    # plot(ax=...): the simulation's time histories (yaw rate, a_y, sideslip, speed) in ax
+    return ScenarioResult(metrics, columns, figure, draw=lambda ax: result.plot(ax=ax))

@@ -267,7 +267,7 @@ def _figure(result, runs, values, bound):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc=where)
     fig.suptitle(f"Braking in a turn, VD-OCP-1 single track: R = {values.radius_m:g} m, "
-                 f"a_y0 = {values.lateral_acceleration_m_s2:g} m/s^2, L = {values.length_m:g} m, "
+                 f"a_y0 = {values.lateral_acceleration_m_s2:g} m/s², L = {values.length_m:g} m, "
                  f"|n| <= {limit:g} m — optimum ({result.status}) vs simulated constant "
                  f"deceleration", fontsize=10)
     fig.tight_layout()
@@ -313,9 +313,9 @@ def run_braking(setup, values):
                 "stopped" if not run.completed else
                 "left the lane" if not run.in_lane else "exceeded the friction ellipse")
 
-    runs = [(f"simulated limit, steer held: a = {held.deceleration_m_s2:.3f} m/s^2", held),
+    runs = [(f"simulated limit, steer held: a = {held.deceleration_m_s2:.3f} m/s²", held),
             (f"simulated, steer held, 1.1 x limit: {reason(above)}", above),
-            (f"simulated limit, steer corrected: a = {corrected.deceleration_m_s2:.3f} m/s^2",
+            (f"simulated limit, steer corrected: a = {corrected.deceleration_m_s2:.3f} m/s²",
              corrected)]
     figure = _figure(result, runs, values, bound)
     bound_mean = mean_deceleration(v0, bound[-1], L)
@@ -355,4 +355,6 @@ def run_braking(setup, values):
         for name in (S[0], S[3], S[5]):
             columns[f"{key}_{name}"] = run.states[name]
     return ScenarioResult(metrics=metrics, columns=columns, figure=figure,
+                          inputs={"model": "VD-OCP-1 single track (lateral MF curves with D = mu "
+                                  "Fz, friction ellipse per axle, 70 % front braking)"},
                           notes=[] if result.success else [result.report()])

@@ -99,4 +99,7 @@ def run_fidelity(setup, values):
         columns[f"{key}_lateral_offset_m"] = r.states["lateral_offset_m"]
     return ScenarioResult(metrics=metrics, columns=columns, figure=figure,
                           inputs={"models": list(models), "car": "VD-OCP-1 data on vehicle "
-                                  "parameters (scenarios.ocp.models.vd_ocp_1_car)"})
+                                  "parameters (scenarios.ocp.models.vd_ocp_1_car)",
+                                  "model": "VD-OCP-1 benchmark single track beside the project's "
+                                  "single_track and two_track on its car (rigid chassis, "
+                                  "bakker1987 tyres)"})

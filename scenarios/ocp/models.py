@@ -35,7 +35,9 @@ CONTROL_NAMES = ("steer_rate_rad_s", "longitudinal_force_n")
 def vd_ocp_1_car(base="midsize_sedan", tyre_name="bakker1987"):
     """VehicleParameters with the VD-OCP-1 car's data (m, Iz, lf, lr, h, drag cA = 0.43 N s^2/m^2,
     rear drive, 70 % front braking, no rolling resistance, no static camber) on the project's
-    tyre; the track widths, wheel radius and inertia of ``base`` (needed by the two-track only)."""
+    tyre; the track widths, wheel radius and inertia of ``base`` (needed by the two-track only);
+    a rigid chassis (VehicleParameters.rigid(): the benchmark's car has no kinematics or
+    compliance, so ``base``'s are left out)."""
     import vehicle
 
     p = vehicle.load(base)
@@ -44,7 +46,8 @@ def vd_ocp_1_car(base="midsize_sedan", tyre_name="bakker1987"):
                      drag_area_m2=2.0 * 0.43 / p.air_density_kg_m3,
                      rolling_resistance_coefficient=0.0, drive_layout="rear",
                      brake_front_fraction=0.7, static_camber_front_rad=0.0,
-                     static_camber_rear_rad=0.0, tyre_front=tyre_name, tyre_rear=tyre_name)
+                     static_camber_rear_rad=0.0, tyre_front=tyre_name,
+                     tyre_rear=tyre_name).rigid()
 
 
 def curvilinear(m, power_limit_w: float = 150e3, name: str | None = None) -> ocp.CurvilinearModel:

@@ -120,3 +120,50 @@ def _label(ax, ylabel: str, title: str):
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.legend(fontsize=7)
+
+
+def sweep_figure(rows, parameter: str, symbol: str, unit: str, title: str):
+    """A sweep (scenarios.ocp.studies.sweep rows): the manoeuvre time and the minimum and exit
+    speeds against the swept value, the solver's iterations and time per solve; failed solves
+    marked and listed in the legend."""
+    import matplotlib.pyplot as plt
+
+    value = np.array([float(r["value"]) for r in rows])
+    ok = np.array([str(r["success"]) == "True" for r in rows])
+    T = np.array([float(r["manoeuvre_time_s"]) for r in rows])
+    iterations = np.array([float(r["solver_iteration_count"]) for r in rows])
+    seconds = np.array([float(r["solve_time_s"]) for r in rows])
+    vmin = np.array([float(r["minimum_speed_m_s"]) for r in rows])
+    vexit = np.array([float(r["exit_speed_m_s"]) for r in rows])
+    axis = f"{symbol} ({parameter}) [{unit}]"
+    fig, (ax_t, ax_v, ax_s) = plt.subplots(1, 3, figsize=(17, 5.2))
+    ax_t.plot(value[ok], T[ok], "o-", color="C0", label="optimal manoeuvre time T")
+    if (~ok).any():
+        ax_t.plot(value[~ok], T[~ok], "x", color="C3", ms=9,
+                  label=f"solver failed ({(~ok).sum()}): last iterate")
+    ax_t.set_xlabel(axis)
+    ax_t.set_ylabel("manoeuvre time T [s]")
+    ax_t.set_title("minimum time through the corner")
+    ax_t.grid(alpha=0.3)
+    ax_t.legend(fontsize=8)
+    ax_v.plot(value[ok], vmin[ok], "o-", color="C1", label="minimum speed (in the arc)")
+    ax_v.plot(value[ok], vexit[ok], "s-", color="C2", label="exit speed (s = 139.3 m)")
+    ax_v.set_xlabel(axis)
+    ax_v.set_ylabel("longitudinal speed vx [m/s]")
+    ax_v.set_title("speeds of the optimal run")
+    ax_v.grid(alpha=0.3)
+    ax_v.legend(fontsize=8)
+    ax_s.bar(value, iterations, width=0.6 * (np.ptp(value) / max(len(value) - 1, 1) or 1.0),
+             color=np.where(ok, "C0", "C3"), alpha=0.6, label="IPOPT iterations (bars)")
+    ax_s.set_xlabel(axis)
+    ax_s.set_ylabel("iterations per solve")
+    ax_s.set_title("solver effort per value")
+    twin = ax_s.twinx()
+    twin.plot(value, seconds, "k.-", label="solve time [s] (line)")
+    twin.set_ylabel("solve time per value [s]")
+    twin.set_ylim(bottom=0.0)
+    handles = ax_s.get_legend_handles_labels()[0] + twin.get_legend_handles_labels()[0]
+    ax_s.legend(handles, [h.get_label() for h in handles], fontsize=8, loc="lower right")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig

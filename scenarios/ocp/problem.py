@@ -163,6 +163,20 @@ class CurvilinearModel:
     outputs: Callable | None = None
     state_scale: tuple[float, ...] | None = None
     control_scale: tuple[float, ...] | None = None
+    # NLP parameters: the names of model quantities that time_derivatives/path_values read from
+    # ``parameter_symbols`` (a CasADi SX column, one entry per name) instead of a number, so that
+    # one built NLP serves every value (Problem.parameter_values); empty for a fixed model
+    parameter_names: tuple[str, ...] = ()
+    parameter_symbols: object = None
+    bind: Callable | None = None   # bind(values: name -> value) -> the numeric model at them
+
+    def numeric(self, values) -> "CurvilinearModel":
+        """The model with its NLP parameters at ``values`` (itself when it has none)."""
+        if not self.parameter_names:
+            return self
+        if self.bind is None:
+            raise OCPError(f"{self.name}: a model with NLP parameters needs ``bind``")
+        return self.bind({n: float(values[n]) for n in self.parameter_names})
 
     @property
     def n_states(self) -> int:
@@ -182,12 +196,17 @@ class CurvilinearModel:
 @dataclass(frozen=True)
 class Transcription:
     """method: "collocation" or "multiple_shooting"; scheme: "legendre" or "radau" (collocation);
-    degree: collocation polynomial degree; steps: RK4 steps per interval (multiple shooting)."""
+    degree: collocation polynomial degree; steps: RK4 steps per interval (multiple shooting);
+    condensed (collocation only): the collocation states are eliminated interval by interval
+    (Newton on the collocation equations inside every NLP evaluation, exact first and second
+    derivatives by the implicit-function theorem; :mod:`scenarios.ocp.condensed`) — the same
+    discretisation and optimum with only x_k, u_k as NLP variables."""
 
     method: str = "collocation"
     scheme: str = "legendre"
     degree: int = 3
     steps: int = 4
+    condensed: bool = False
 
     def __post_init__(self):
         if self.method not in ("collocation", "multiple_shooting"):
@@ -199,10 +218,13 @@ class Transcription:
             raise OCPError(f"collocation degree {self.degree!r}: valid range 1..9")
         if not (isinstance(self.steps, int) and 1 <= self.steps <= 100):
             raise OCPError(f"shooting steps {self.steps!r} per interval: valid range 1..100")
+        if self.condensed and self.method != "collocation":
+            raise OCPError(f"condensed = True needs method 'collocation', not {self.method!r}")
 
     def describe(self) -> str:
         if self.method == "collocation":
-            return f"collocation/{self.scheme}/d={self.degree}"
+            return (f"collocation/{self.scheme}/d={self.degree}"
+                    + ("/condensed" if self.condensed else ""))
         return f"multiple_shooting/rk4x{self.steps}"
 
 
@@ -233,6 +255,17 @@ class Problem:
     lateral_offset_state: str | None = None  # bounded by road.lateral_limit_m when given
     time_weight: float = 1.0                 # weight of the manoeuvre time T in the objective
     terminal_weights: Mapping[str, float] = field(default_factory=dict)  # adds w * x_name(S)
+    parameter_values: Mapping[str, float] = field(default_factory=dict)  # model.parameter_names
+
+    def parameter_vector(self) -> np.ndarray:
+        """The values of the model's NLP parameters, in the order of ``model.parameter_names``."""
+        names = self.model.parameter_names
+        missing = [n for n in names if n not in self.parameter_values]
+        unknown = sorted(set(self.parameter_values) - set(names))
+        if missing or unknown:
+            raise OCPError(f"parameter_values: missing {missing}, unknown {unknown}; the model's "
+                           f"parameters are {list(names)}")
+        return np.array([float(self.parameter_values[n]) for n in names], float)
 
     def check(self):
         names = set(self.model.state_names)
@@ -252,15 +285,33 @@ class Problem:
                 if not lower <= upper:
                     raise OCPError(f"{label}[{key!r}] = ({lower}, {upper}): lower must be <= upper")
         self.road.mesh(self.intervals)
+        self.parameter_vector()
 
 
 SOLVERS = ("ipopt", "fatrop")
 
 
+def scaled_state_bounds(problem: Problem, xs):
+    """(the transcriptions' common bounds: indices of the bounded states, their scaled (lower, upper) by index): the problem's state
+    bounds and the road's lateral limit on the lateral-offset state."""
+    sn = problem.model.state_names
+    bounded = [i for i, n in enumerate(sn)
+               if n in problem.state_bounds or n == problem.lateral_offset_state]
+    bounds = {}
+    for i in bounded:
+        lo, hi = problem.state_bounds.get(sn[i], (-math.inf, math.inf))
+        if sn[i] == problem.lateral_offset_state:
+            limit = problem.road.lateral_limit_m
+            lo, hi = max(lo, -limit), min(hi, limit)
+        bounds[i] = (lo / xs[i], hi / xs[i])
+    return bounded, bounds
+
+
 @dataclass(frozen=True)
 class SolverOptions:
     """solver: "ipopt" or "fatrop"; tolerance: the solver's tol; max_iterations; extra: further
-    plugin options (dict, passed to the solver as they are)."""
+    plugin options (dict, passed to the solver as they are); evaluation (condensed collocation):
+    "auto" (compiled C when a compiler is found, else CasADi's SX map), "compiled", "casadi"."""
 
     solver: str = "ipopt"
     tolerance: float = 1e-8
@@ -271,6 +322,7 @@ class SolverOptions:
     expand: bool = True
     jit: bool = False
     extra: Mapping[str, object] = field(default_factory=dict)
+    evaluation: str = "auto"
 
     def __post_init__(self):
         if self.solver not in SOLVERS:
@@ -279,3 +331,6 @@ class SolverOptions:
             raise OCPError(f"solver tolerance {self.tolerance!r}: must be > 0")
         if not (isinstance(self.max_iterations, int) and self.max_iterations >= 1):
             raise OCPError(f"max_iterations {self.max_iterations!r}: must be an integer >= 1")
+        if self.evaluation not in ("auto", "compiled", "casadi"):
+            raise OCPError(f"evaluation {self.evaluation!r}: valid are 'auto', 'compiled', "
+                           f"'casadi'")

@@ -17,9 +17,22 @@ default barrier start) are therefore off by default: their iteration counts were
 
 ``python -m scenarios run vd_ocp_1_study --set study=mu`` writes the overlay plot, the CSV of
 every run and the JSON with T per value.
+
+:func:`sweep` (scenario ``vd_ocp_1_sweep``) solves many values of one quantity on one NLP built
+once — condensed collocation with the quantity as an NLP parameter — with cold or neighbour
+starts, printing progress and writing each finished value to a CSV at once (resumable):
+``python -m scenarios run vd_ocp_1_sweep --set parameter=stiffness_factor --set low=6
+--set high=14 --set count=17 --set progress_csv=out/B.csv``.
+
+The sweep engine (:mod:`scenarios.studies.sweep`) runs the same NLP from a spec with ``scenario =
+"vd_ocp_1"`` (grids and Latin hypercubes over one or several of ``SWEPT``, chunks, resume,
+local processes or Dask): :func:`sweep_cases` is its case function, the spec form is in
+:mod:`scenarios.studies.sweep.spec`.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 
@@ -110,4 +123,294 @@ def run_study(setup, values):
                if k in ("manoeuvre_time_s", "solver_status", "minimum_speed_m_s", "exit_speed_m_s")}
     metrics["all_solved"] = all(r.success for _, _, r in runs)
     return ScenarioResult(metrics=metrics, columns=columns, figure=figure,
-                          inputs={"runs": rows, "benchmark": "shared/bench/VD-OCP-1.md"})
+                          inputs={"runs": rows, "benchmark": "shared/bench/VD-OCP-1.md",
+                                  "model": vd_ocp_1.MODEL_LINE})
+
+
+# --------------------------------------------------------------------------------------------
+# sweeps: one NLP, built once with the swept quantity as an NLP parameter, solved per value
+# --------------------------------------------------------------------------------------------
+SWEPT = {"friction_coefficient": ("mu", "-"), "stiffness_factor": ("B", "1/rad"),
+         "shape_factor": ("C", "-"), "curvature_factor": ("E", "-"),
+         "load_sensitivity": ("q", "-"), "rear_friction_ratio": ("mu_r/mu_f", "-")}
+STARTS = ("cold", "neighbour")
+SWEEP_COLUMNS = ("value", "manoeuvre_time_s", "objective_s", "solver_status", "success",
+                 "solver_iteration_count", "solve_time_s", "start", "minimum_speed_m_s",
+                 "exit_speed_m_s", "max_constraint_violation_ratio")
+
+
+def _typed(row: dict) -> dict:
+    """A row read back from the CSV with the types of a fresh one."""
+    typed = dict(row)
+    for key in SWEEP_COLUMNS:
+        if key in ("solver_status", "start"):
+            continue
+        typed[key] = (row[key] == "True" if key == "success"
+                      else int(float(row[key])) if key == "solver_iteration_count"
+                      else float(row[key]))
+    return typed
+
+
+def _chunk(arguments):
+    """One worker of a parallel sweep: a contiguous run of the values (module level, so that a
+    process pool can call it)."""
+    parameter, values, intervals, start, out, options = arguments
+    return sweep(parameter, values, intervals, start, progress=print, out=out, options=options)
+
+
+def sweep(parameter: str, values, intervals: int = 150, start: str = "cold", progress=None,
+          out=None, options: ocp.SolverOptions = ocp.SolverOptions(),
+          workers: int = 1) -> list[dict]:
+    """VD-OCP-1 solved for every value of one parameter (a field of vd_ocp_1.Parameters, see
+    ``SWEPT``), the NLP built once — condensed collocation with ``parameter`` as its NLP
+    parameter — and solved per value (in sorted order).
+
+    start: "cold" — every value from the benchmark's initial guess (the answer of an independent
+    cold solve); "neighbour" — from the last solved value's solution and multipliers (IPOPT warm
+    start). The corner has many local minima a few 1e-3 s apart: a neighbour start often ends in a
+    different (usually lower) one; it takes fewer iterations when the values are close (measured
+    at N = 60, mu in steps of 0.05: 18-29 against 36-47 cold).
+    progress(line) is called after every value (e.g. print); out: a CSV path written row by row
+    (flushed), so finished values are never lost, and read back first: values already in it with
+    a successful solve are not solved again (resume). Failures are rows with their status.
+    workers > 1: the values split into that many contiguous runs, each solved in its own process
+    (its own build; neighbour starts within a run), all appending to ``out`` (one line per write)
+    and printing their progress.
+    Returns the rows (dicts, ``SWEEP_COLUMNS``) in the order of the values."""
+    import csv
+    import os
+
+    if parameter not in SWEPT:
+        raise ocp.OCPError(f"sweep parameter {parameter!r}: valid are {sorted(SWEPT)}")
+    if start not in STARTS:
+        raise ocp.OCPError(f"sweep start {start!r}: valid are {STARTS}")
+    values = sorted(float(v) for v in values)
+    base = vd_ocp_1.Parameters()
+    for v in values:   # every value checked before any work (the dataclass's ranges)
+        base.replace(**{parameter: v})
+    done = {}
+    if out is not None and os.path.exists(out):
+        with open(out, newline="") as existing:
+            for row in csv.DictReader(existing):
+                if row.get("success") == "True":
+                    done[float(row["value"])] = _typed(row)
+    if workers > 1:
+        return _parallel(parameter, values, intervals, start, out, options, workers, done)
+    problem = vd_ocp_1.problem(base, intervals, ocp.Transcription(condensed=True),
+                               parameters=(parameter,))
+    built = ocp.build(problem, options)
+    handle: Any = None
+    if out is not None:
+        fresh = not os.path.exists(out) or os.path.getsize(out) == 0
+        handle = open(out, "a", newline="")
+        writer = csv.DictWriter(handle, fieldnames=SWEEP_COLUMNS)
+        if fresh:
+            writer.writeheader()
+            handle.flush()
+    rows: list[dict] = []
+    previous: ocp.OCPResult | None = None
+    try:
+        for i, value in enumerate(values):
+            if value in done:
+                rows.append(done[value])
+                continue
+            warm: ocp.OCPResult | None = (previous if start == "neighbour" and previous is not
+                                          None and previous.success else None)
+            result = ocp.solve(built, parameters={parameter: value}, start=warm)
+            vx = result.states["longitudinal_velocity_m_s"]
+            row = {"value": value, "manoeuvre_time_s": result.manoeuvre_time_s,
+                   "objective_s": result.objective_s, "solver_status": result.status,
+                   "success": result.success, "solver_iteration_count": result.iterations,
+                   "solve_time_s": result.solve_time_s,
+                   "start": "neighbour" if warm is not None else "cold",
+                   "minimum_speed_m_s": float(vx.min()), "exit_speed_m_s": float(vx[-1]),
+                   "max_constraint_violation_ratio": result.constraint_violation}
+            rows.append(row)
+            if handle is not None:
+                writer.writerow(row)
+                handle.flush()
+            if progress is not None:
+                progress(f"[{i + 1}/{len(values)}] {parameter} = {value:g}: T = "
+                         f"{result.manoeuvre_time_s:.6f} s, {result.iterations} iterations, "
+                         f"{result.solve_time_s:.2f} s, {result.status}")
+            previous = result
+    finally:
+        if handle is not None:
+            handle.close()
+    return rows
+
+
+def _parallel(parameter, values, intervals, start, out, options, workers, done):
+    import csv
+    import os
+    import tempfile
+    from concurrent.futures import ProcessPoolExecutor
+
+    todo = [v for v in values if v not in done]
+    runs = [list(run) for run in np.array_split(np.array(todo), min(workers, max(len(todo), 1)))
+            if len(run)]
+    target = out
+    if target is None:   # the workers still write somewhere, and the rows come back
+        folder = tempfile.mkdtemp(prefix="vd_ocp_sweep_")
+        target = os.path.join(folder, "sweep.csv")
+    if not os.path.exists(target) or os.path.getsize(target) == 0:
+        with open(target, "w", newline="") as handle:
+            csv.DictWriter(handle, fieldnames=SWEEP_COLUMNS).writeheader()
+    with ProcessPoolExecutor(max_workers=len(runs) or 1) as pool:
+        results = list(pool.map(_chunk, [(parameter, [float(v) for v in run], intervals, start,
+                                          target, options) for run in runs]))
+    rows = {float(r["value"]): r for chunk in results for r in chunk}
+    rows.update(done)
+    return [rows[v] for v in values]
+
+
+@scenario("vd_ocp_1_sweep", "VD-OCP-1 corner: minimum time over a swept tyre/vehicle quantity "
+          "(one condensed NLP with the quantity as a parameter, solved per value)",
+          parameters=(Parameter("parameter", "friction_coefficient", "-", "the swept quantity",
+                                choices=tuple(SWEPT)),
+                      Parameter("low", 0.8, "-", "first value (in the quantity's unit)"),
+                      Parameter("high", 1.2, "-", "last value (in the quantity's unit)"),
+                      Parameter("count", 9, "-", "number of values", low=1, high=100000),
+                      Parameter("N", 150, "-", "intervals in s (a multiple of 3)", low=3, high=3000),
+                      Parameter("start", "cold", "-", "initial point of each solve",
+                                choices=STARTS),
+                      Parameter("workers", 1, "-", "processes (each solves a contiguous run of "
+                                "the values)", low=1, high=64),
+                      Parameter("progress_csv", "", "-",
+                                "CSV written row by row while the sweep runs and read back to "
+                                "resume ('' for none)")),
+          uses_vehicle=False)
+def run_sweep(setup, values):
+    from scenarios.ocp import plots as ocp_plots
+
+    grid = np.linspace(values.low, values.high, values.count)
+    rows = sweep(values.parameter, grid, values.N, values.start, progress=print,
+                 out=values.progress_csv or None, workers=values.workers)
+    symbol, unit = SWEPT[values.parameter]
+    figure = ocp_plots.sweep_figure(rows, values.parameter, symbol, unit,
+                                    title=f"VD-OCP-1, N = {values.N}: minimum time vs "
+                                          f"{symbol} ({values.start} starts)")
+    columns = {k: np.array([float(r[k]) for r in rows]) for k in SWEEP_COLUMNS
+               if k not in ("solver_status", "start", "success")}
+    columns["success"] = np.array([1.0 if str(r["success"]) == "True" else 0.0 for r in rows])
+    ok = [r for r in rows if str(r["success"]) == "True"]
+    metrics = {"solved_count": len(ok), "failed_count": len(rows) - len(ok),
+               "total_solve_time_s": float(sum(float(r["solve_time_s"]) for r in rows)),
+               "mean_iteration_count": float(np.mean([float(r["solver_iteration_count"])
+                                                      for r in rows])),
+               "fastest_manoeuvre_time_s": min((float(r["manoeuvre_time_s"]) for r in ok),
+                                               default=None)}
+    return ScenarioResult(metrics=metrics, columns=columns, figure=figure,
+                          inputs={"parameter": values.parameter, "unit": unit,
+                                  "values": [float(v) for v in grid],
+                                  "solver_status": [r["solver_status"] for r in rows],
+                                  "start": [r["start"] for r in rows],
+                                  "benchmark": "shared/bench/VD-OCP-1.md",
+                                  "model": vd_ocp_1.MODEL_LINE})
+
+
+# --------------------------------------------------------------------------------------------
+# the sweep engine's hook: ``scenario = "vd_ocp_1"`` in a sweep spec (scenarios.studies.sweep)
+# --------------------------------------------------------------------------------------------
+SWEEP_SPEC_SETTINGS = {"N": 150, "start": "cold"}     # [settings] of a vd_ocp_1 sweep spec
+SWEEP_SPEC_METRICS = ("manoeuvre_time_s", "objective_s", "solver_iteration_count",
+                      "solve_time_s", "neighbour_start", "minimum_speed_m_s", "exit_speed_m_s",
+                      "max_constraint_violation_ratio")
+_BUILT: dict[tuple, ocp.Built] = {}     # one build per process and (N, swept names)
+
+
+def sweep_spec_settings(table: dict, where: str = "<spec>") -> dict:
+    """The [settings] of a ``scenario = "vd_ocp_1"`` sweep spec, checked: ``N`` (intervals, a
+    multiple of 3 in [3, 3000], default 150) and ``start`` ("cold" | "neighbour", default
+    "cold"); ScenarioError (one line, naming the key) otherwise."""
+    from scenarios.errors import ScenarioError
+
+    unknown = sorted(set(table) - set(SWEEP_SPEC_SETTINGS))
+    if unknown:
+        raise ScenarioError(f"{where}: unknown key settings.{unknown[0]} for scenario vd_ocp_1; "
+                            f"expected one of {sorted(SWEEP_SPEC_SETTINGS)}")
+    values = {**SWEEP_SPEC_SETTINGS, **table}
+    n = values["N"]
+    if isinstance(n, bool) or not isinstance(n, int) or not 3 <= n <= 3000 or n % 3:
+        raise ScenarioError(f"{where}: settings.N = {n!r} must be an integer multiple of 3 in "
+                            f"[3, 3000] (intervals; the road has 3 segments)")
+    if values["start"] not in STARTS:
+        raise ScenarioError(f"{where}: settings.start = {values['start']!r} must be one of "
+                            f"{'|'.join(STARTS)}")
+    return values
+
+
+def sweep_spec_parameter(name: str, where: str = "<spec>", label: str = "parameter.name"):
+    """A parameter name of a vd_ocp_1 sweep spec: one of ``SWEPT`` (fields of
+    vd_ocp_1.Parameters made NLP parameters); ScenarioError naming it and the valid ones."""
+    from scenarios.errors import ScenarioError
+
+    if name not in SWEPT:
+        raise ScenarioError(f"{where}: {label} = {name!r} is not an NLP parameter of vd_ocp_1; "
+                            f"expected one of {sorted(SWEPT)}")
+
+
+def _built_for(intervals: int, names: tuple[str, ...]) -> ocp.Built:
+    key = (intervals, names)
+    if key not in _BUILT:
+        problem = vd_ocp_1.problem(vd_ocp_1.Parameters(), intervals,
+                                   ocp.Transcription(condensed=True), parameters=names)
+        _BUILT[key] = ocp.build(problem)
+    return _BUILT[key]
+
+
+def sweep_cases(inputs: dict, spec) -> dict:
+    """One chunk of a ``scenario = "vd_ocp_1"`` sweep (the sweep engine's custom-scenario call
+    ``function(inputs, spec)``): every case is VD-OCP-1 with the spec's parameters (names of
+    ``SWEPT``, values in their own units) as the values of the NLP parameters of one condensed
+    NLP, built once per process (``_BUILT``) and solved per case.
+
+    settings.start "cold": each case from the benchmark's initial guess — the answer of an
+    independent cold solve, so a chunk's results do not depend on the others (the engine's
+    resume guarantee). "neighbour": the chunk's cases solved in sorted order, each from the
+    solution and multipliers of the nearest already solved case of the same chunk (distance
+    scaled by each parameter's range; the first case of a chunk starts cold), and a failed
+    neighbour start retried cold — fewer iterations, but the corner has local minima a few 1e-3
+    s apart, so T may differ from a cold solve's by that much. The chunk, not the executor,
+    fixes the results either way.
+    Metrics ``SWEEP_SPEC_METRICS``; a case whose solve does not succeed is failed with its
+    IPOPT status (and T, iterations) as the reason."""
+    settings = sweep_spec_settings(dict(spec.settings), spec.source)
+    names = tuple(p.name for p in spec.parameters)
+    for name in names:
+        sweep_spec_parameter(name, spec.source)
+    base = vd_ocp_1.Parameters()
+    points = np.stack([np.asarray(inputs[n], float) for n in names], axis=1)
+    m = len(points)
+    for point in points:   # each case checked before any work (the dataclass's ranges)
+        base.replace(**dict(zip(names, (float(v) for v in point))))
+    built = _built_for(int(settings["N"]), names)
+    span = np.array([max(p.high - p.low, 1e-12) for p in spec.parameters])
+    out = {k: np.full(m, np.nan) for k in SWEEP_SPEC_METRICS}
+    failure = np.full(m, "", dtype=object)
+    solved: list[tuple[np.ndarray, ocp.OCPResult]] = []
+    order = np.lexsort(points.T[::-1]) if settings["start"] == "neighbour" else range(m)
+    for i in order:
+        values = {n: float(v) for n, v in zip(names, points[i])}
+        warm = None
+        if settings["start"] == "neighbour" and solved:
+            distance = [float(np.sum(((p - points[i]) / span) ** 2)) for p, _ in solved]
+            warm = solved[int(np.argmin(distance))][1]
+        result = ocp.solve(built, parameters=values, start=warm)
+        if warm is not None and not result.success:
+            result, warm = ocp.solve(built, parameters=values), None   # cold retry
+        vx = result.states["longitudinal_velocity_m_s"]
+        row = {"manoeuvre_time_s": result.manoeuvre_time_s, "objective_s": result.objective_s,
+               "solver_iteration_count": result.iterations,
+               "solve_time_s": result.solve_time_s, "neighbour_start": float(warm is not None),
+               "minimum_speed_m_s": float(vx.min()), "exit_speed_m_s": float(vx[-1]),
+               "max_constraint_violation_ratio": result.constraint_violation}
+        for key, value in row.items():
+            out[key][i] = value
+        if result.success:
+            solved.append((points[i], result))
+        else:
+            failure[i] = (f"solver status {result.status} after {result.iterations} iterations "
+                          f"(T = {result.manoeuvre_time_s:.6f} s)")
+    out["failure"] = failure.astype(str)
+    return out

@@ -24,14 +24,15 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
 import casadi as ca
 
 from scenarios.ocp.problem import (CurvilinearModel, OCPError, Problem, Road, SolverOptions,
-                                   Transcription)
+                                   Transcription, scaled_state_bounds)
 
 __all__ = ["OCPResult", "Built", "build", "solve", "collocation_coefficients",
            "simulate_controls", "with_guess", "simulated_guess"]
@@ -76,6 +77,9 @@ class OCPResult:
     worst_constraint: str
     n_variables: int
     n_constraints: int
+    raw: dict | None = None       # the solver's x, lam_g, lam_x (a warm start for the same build)
+    parameters: dict = field(default_factory=dict)   # the model's NLP parameters of this solve
+    evaluation: str = "casadi"    # how the NLP functions were evaluated (condensed: compiled C)
 
     def metrics(self) -> dict:
         """Named results, units last; ``max_constraint_violation_ratio`` is the largest excess
@@ -166,17 +170,23 @@ class Built:
 
     problem: Problem
     options: SolverOptions
-    opti: ca.Opti
+    opti: ca.Opti | None          # None for the condensed NLP
     solver: ca.Function
     x0: np.ndarray
     lbg: np.ndarray
     ubg: np.ndarray
-    unpack: ca.Function
+    unpack: Any                   # ca.Function (Opti) or Condensed.unpack(x, theta)
     rows: list  # the name of every constraint row, in the order of g
     mesh: np.ndarray
     curvature: np.ndarray
     build_time_s: float
     tau: np.ndarray | None
+    # condensed collocation only (scenarios.ocp.condensed): variable bounds, their names, and
+    # the condensed NLP with its solver; None for the Opti formulation
+    lbx: np.ndarray | None = None
+    ubx: np.ndarray | None = None
+    variable_names: list | None = None
+    condensed: Any = None
 
 
 
@@ -194,9 +204,12 @@ def build(problem: Problem, options: SolverOptions = SolverOptions()) -> Built:
     problem.check()
     xs, us = _scales(problem)
     mesh, curvature = problem.road.mesh(problem.intervals)                    # road
+    if problem.transcription.condensed:
+        return _build_condensed(problem, options, xs, us, mesh, curvature, start)
     rate_index = [problem.model.control_names.index(n) for n in problem.control_rate_weights]
     memory = len(rate_index) if options.solver == "fatrop" else 0
-    interval = _interval(problem.model, problem.transcription, xs)            # one interval
+    interval = _interval(problem.model, problem.transcription, xs,
+                         problem.parameter_vector())                           # one interval
     opti = ca.Opti()
     v = _variables(opti, problem, xs, us, memory)                             # variables
     dynamics = _dynamics(interval, v, curvature, np.diff(mesh))               # dynamics
@@ -219,6 +232,26 @@ def build(problem: Problem, options: SolverOptions = SolverOptions()) -> Built:
                  curvature, time.perf_counter() - start, interval.tau)
 
 
+def _build_condensed(problem, options, xs, us, mesh, curvature, start) -> Built:
+    """The condensed collocation NLP (scenarios.ocp.condensed): variables x_k, u_k only."""
+    from scenarios.ocp import condensed
+
+    tr = problem.transcription
+    collocation = collocation_coefficients(tr.degree, tr.scheme)
+    made = condensed.build(problem, options, xs, us, mesh, curvature, collocation,
+                           options.evaluation)
+    nlp = made.nlp
+    N = problem.intervals
+    guess_x = np.stack([_guess(problem, n, N + 1, True) for n in problem.model.state_names])
+    guess_u = np.stack([_guess(problem, n, N, False) for n in problem.model.control_names])
+    stages = np.concatenate([guess_x[:, :N] / xs[:, None], guess_u / us[:, None]], axis=0)
+    x0 = np.concatenate([stages.T.ravel(), guess_x[:, N] / xs])
+    x0 = np.clip(x0, nlp.lbx, nlp.ubx)
+    return Built(problem, options, None, made.solver, x0, nlp.lbg, nlp.ubg, nlp.unpack,
+                 nlp.rows, mesh, curvature, time.perf_counter() - start, collocation[0],
+                 nlp.lbx, nlp.ubx, nlp.variable_names, made)
+
+
 # ---- step: one interval, symbolic (SX) ------------------------------------------------------
 @dataclass
 class _Interval:
@@ -235,16 +268,24 @@ class _Interval:
     n_path: int
 
 
-def _interval(model: CurvilinearModel, tr: Transcription, xs: np.ndarray) -> _Interval:
+def _interval(model: CurvilinearModel, tr: Transcription, xs: np.ndarray,
+              parameters=()) -> _Interval:
     x = ca.SX.sym("x", model.n_states)
     u = ca.SX.sym("u", model.n_controls)
     k = ca.SX.sym("curvature")
     h = ca.SX.sym("h")
     dxds, dtds = model.spatial_derivatives(x, u, k)
-    f = ca.Function("spatial_rhs", [x, u, k], [ca.vertcat(*dxds), dtds])
     n_path = len(model.path_constraints)
-    path = ca.Function("path", [x, u],
-                       [ca.vertcat(*model.path_values(x, u)) if n_path else ca.SX(0, 1)])
+    rhs: Any = [ca.vertcat(*dxds), dtds]
+    values: Any = [ca.vertcat(*model.path_values(x, u)) if n_path and model.path_values
+                   else ca.SX(0, 1)]
+    if model.parameter_names:  # NLP parameters of the model: their values, fixed in this NLP
+        theta = ca.DM(parameters)
+        symbols: Any = model.parameter_symbols
+        rhs = ca.substitute(rhs, [symbols], [theta])
+        values = ca.substitute(values, [symbols], [theta])
+    f = ca.Function("spatial_rhs", [x, u, k], rhs)
+    path = ca.Function("path", [x, u], values)
     lower = np.array([c.lower for c in model.path_constraints], float)
     upper = np.array([c.upper for c in model.path_constraints], float)
     if tr.method == "collocation":
@@ -359,22 +400,6 @@ class _Rows:
                 self.names)
 
 
-def _state_bounds(problem: Problem, xs):
-    """(indices of the bounded states, their scaled (lower, upper) by index): the problem's state
-    bounds and the road's lateral limit on the lateral-offset state."""
-    sn = problem.model.state_names
-    bounded = [i for i, n in enumerate(sn)
-               if n in problem.state_bounds or n == problem.lateral_offset_state]
-    bounds = {}
-    for i in bounded:
-        lo, hi = problem.state_bounds.get(sn[i], (-math.inf, math.inf))
-        if sn[i] == problem.lateral_offset_state:
-            limit = problem.road.lateral_limit_m
-            lo, hi = max(lo, -limit), min(hi, limit)
-        bounds[i] = (lo / xs[i], hi / xs[i])
-    return bounded, bounds
-
-
 def _constraints(problem: Problem, interval: _Interval, v: _Variables, dynamics: _Dynamics,
                  xs, us, rate_index):
     """g = [gap_0, (memory_0), initial state, collocation_0, path_0, bounds_0, gap_1, ...]
@@ -384,7 +409,7 @@ def _constraints(problem: Problem, interval: _Interval, v: _Variables, dynamics:
     inv_xs = ca.DM(1.0 / xs)
     fixed = [i for i, n in enumerate(sn) if n in problem.initial_state]
     x_init = np.array([problem.initial_state[sn[i]] for i in fixed], float)
-    bounded, state_bounds = _state_bounds(problem, xs)
+    bounded, state_bounds = scaled_state_bounds(problem, xs)
     bounded_u = [i for i, n in enumerate(cn) if n in problem.control_bounds]
     u_lo = np.array([problem.control_bounds[cn[i]][0] / us[i] for i in bounded_u])
     u_hi = np.array([problem.control_bounds[cn[i]][1] / us[i] for i in bounded_u])
@@ -482,14 +507,32 @@ def _nlpsol(nlp, options: SolverOptions, equality):
                                             "fatrop": plugin, "debug": False})
 
 
-def solve(problem: Problem | Built, options: SolverOptions = SolverOptions()) -> OCPResult:
+def solve(problem: Problem | Built, options: SolverOptions = SolverOptions(),
+          parameters=None, start: "OCPResult | None" = None) -> OCPResult:
     """Build (unless given a :class:`Built`) and solve; never raises on a solver failure — the
-    result says so (``success``, ``status``, ``worst_constraint``)."""
+    result says so (``success``, ``status``, ``worst_constraint``).
+
+    parameters: values of the model's NLP parameters (name -> value) for this solve (default: the
+    problem's ``parameter_values``); start: a previous result of the same build to start from
+    (its primal solution; for the condensed NLP also its multipliers, IPOPT's warm start)."""
     built = problem if isinstance(problem, Built) else build(problem, options)
-    start = time.perf_counter()
+    values = dict(built.problem.parameter_values)
+    values.update(parameters or {})
+    theta = np.array([float(values[n]) for n in built.problem.model.parameter_names], float)
+    arguments = {"x0": built.x0, "lbg": built.lbg, "ubg": built.ubg}
+    solver = built.solver
+    if built.condensed is not None:
+        arguments.update(lbx=built.lbx, ubx=built.ubx, p=theta)
+        if start is not None and start.raw is not None:
+            arguments.update(x0=start.raw["x"], lam_x0=start.raw["lam_x"],
+                             lam_g0=start.raw["lam_g"])
+            solver = built.condensed.warm_solver()
+    elif start is not None and start.raw is not None:
+        arguments["x0"] = start.raw["x"]
+    begin = time.perf_counter()
     try:
-        solution = built.solver(x0=built.x0, lbg=built.lbg, ubg=built.ubg)
-        stats = built.solver.stats()
+        solution = solver(**arguments)
+        stats = solver.stats()
     except RuntimeError as error:  # the plugin threw (e.g. FATROP on a structure it rejects)
         lines = [line for line in str(error).splitlines() if line.strip()]
         reason = next((line for line in reversed(lines) if "Assertion" in line or "mismatch" in line),
@@ -497,27 +540,40 @@ def solve(problem: Problem | Built, options: SolverOptions = SolverOptions()) ->
         solution = {"x": built.x0}
         stats = {"return_status": f"solver exception: {reason.strip()}", "success": False,
                  "iter_count": 0}
-    solve_time = time.perf_counter() - start
-    return _result(built, solution, stats, solve_time)
+    solve_time = time.perf_counter() - begin
+    return _result(built, solution, stats, solve_time, theta, dict(values))
 
 
-def _result(built: Built, solution, stats, solve_time) -> OCPResult:
+def _result(built: Built, solution, stats, solve_time, theta=None,
+            parameter_values=None) -> OCPResult:
     problem = built.problem
-    model = problem.model
+    parameter_values = dict(parameter_values or problem.parameter_values)
+    model = problem.model.numeric(parameter_values)
     N = problem.intervals
     xopt = np.array(solution["x"]).ravel()
-    parts = built.unpack(xopt)
+    parts = built.unpack(xopt) if built.condensed is None else built.unpack(xopt, theta)
     X = np.array(parts[0])
     U = np.array(parts[1])
     dts = np.array(parts[2]).ravel()
     objective = float(parts[3])
     total = float(parts[4])
     g = np.array(parts[-1]).ravel()  # re-evaluated: the solver's g omits detected simple bounds
-    excess = np.maximum(built.lbg - g, g - built.ubg)
+    lower, upper, names = built.lbg, built.ubg, built.rows
+    if built.lbx is not None:   # variable bounds are rows too (as in the Opti formulation)
+        g = np.concatenate([g, xopt])
+        lower, upper = np.concatenate([lower, built.lbx]), np.concatenate([upper, built.ubx])
+        names = list(names) + list(built.variable_names)
+    excess = np.maximum(lower - g, g - upper)
     excess = np.where(np.isfinite(excess), excess, 0.0)
+    if not np.all(np.isfinite(g)):
+        excess = np.where(np.isfinite(g), excess, np.inf)
     worst = int(np.argmax(excess)) if excess.size else 0
     violation = float(max(excess.max(initial=0.0), 0.0))
-    worst_name = built.rows[worst] if excess.size else "none"
+    worst_name = names[worst] if excess.size else "none"
+    raw = None
+    if "lam_g" in solution:
+        raw = {"x": xopt, "lam_g": np.array(solution["lam_g"]).ravel(),
+               "lam_x": np.array(solution["lam_x"]).ravel()}
     mesh = built.mesh
     states = {name: X[i] for i, name in enumerate(model.state_names)}
     controls = {name: U[i] for i, name in enumerate(model.control_names)}
@@ -557,7 +613,9 @@ def _result(built: Built, solution, stats, solve_time) -> OCPResult:
         outputs=outputs, path=path, manoeuvre_time_s=total, objective_s=objective,
         success=success, status=status, iterations=iterations, solve_time_s=solve_time,
         build_time_s=built.build_time_s, constraint_violation=violation,
-        worst_constraint=worst_name, n_variables=int(built.x0.size), n_constraints=int(built.lbg.size))
+        worst_constraint=worst_name, n_variables=int(built.x0.size), n_constraints=int(built.lbg.size),
+        raw=raw, parameters=parameter_values, evaluation=(built.condensed.nlp.evaluation
+                                                      if built.condensed is not None else "casadi"))
 
 
 # --------------------------------------------------------------------------------------------

@@ -27,6 +27,8 @@ STATE_NAMES = ("longitudinal_velocity_m_s", "lateral_velocity_m_s", "yaw_rate_ra
                "lateral_offset_m", "heading_error_rad", "steer_angle_rad")
 CONTROL_NAMES = ("steer_rate_rad_s", "longitudinal_force_n")
 
+MODEL_LINE = ("VD-OCP-1 single track (the benchmark's car; lateral MF curve with D = mu Fz, "
+              "friction ellipse per axle)")   # the run's "model" (JSON, figure footer)
 REFERENCE_TIME_S = 6.1239       # benchmark section 6, N = 150, Legendre d = 3
 REFERENCE_OBJECTIVE_S = 6.1290  # benchmark section 6
 
@@ -197,24 +199,46 @@ def outputs(x, u, curvature, p: Parameters):
     }
 
 
-def model(p: Parameters = Parameters()) -> ocp.CurvilinearModel:
+def model(p: Parameters = Parameters(), parameters: tuple[str, ...] = ()) -> ocp.CurvilinearModel:
+    """The section 2 model. ``parameters``: names of fields of :class:`Parameters` (e.g.
+    ("friction_coefficient", "stiffness_factor")) that become NLP parameters — CasADi symbols
+    in the equations, their values given per solve (``Problem.parameter_values``), so that one
+    built NLP serves a sweep over them. Their values in ``p`` are checked as usual."""
+    unknown = [n for n in parameters if n not in Parameters.__dataclass_fields__]
+    if unknown:
+        raise ocp.OCPError(f"VD-OCP-1: unknown parameter(s) {unknown}")
+    symbols = None
+    q = p
+    if parameters:
+        import copy
+
+        import casadi as ca
+
+        symbols = ca.SX.sym("theta", len(parameters))
+        q = copy.copy(p)           # the checked values, then symbols in the named fields
+        for i, name in enumerate(parameters):
+            object.__setattr__(q, name, symbols[i])
     return ocp.CurvilinearModel(
         name="VD-OCP-1 single track",
         state_names=STATE_NAMES, control_names=CONTROL_NAMES,
-        time_derivatives=lambda x, u, k: time_derivatives(x, u, k, p),
+        time_derivatives=lambda x, u, k: time_derivatives(x, u, k, q),
         path_constraints=PATH_CONSTRAINTS,
-        path_values=lambda x, u: path_values(x, u, p),
+        path_values=lambda x, u: path_values(x, u, q),
         outputs=lambda x, u, k: outputs(x, u, k, p),
         state_scale=(20.0, 1.0, 1.0, 3.0, 0.3, 0.2),   # section 4 scaling
         control_scale=(1.0, 5000.0),
+        parameter_names=tuple(parameters), parameter_symbols=symbols,
+        bind=lambda values: model(p.replace(**values)),
     )
 
 
 def problem(p: Parameters = Parameters(), intervals: int = 150,
-            transcription: ocp.Transcription = ocp.Transcription("collocation", "legendre", 3)) -> ocp.Problem:
-    """Section 3 with the section 4 discretisation and initial guess."""
+            transcription: ocp.Transcription = ocp.Transcription("collocation", "legendre", 3),
+            parameters: tuple[str, ...] = ()) -> ocp.Problem:
+    """Section 3 with the section 4 discretisation and initial guess; ``parameters`` as in
+    :func:`model` (their values from ``p``)."""
     return ocp.Problem(
-        model=model(p), road=road(p), intervals=intervals, transcription=transcription,
+        model=model(p, parameters), road=road(p), intervals=intervals, transcription=transcription,
         initial_state={STATE_NAMES[0]: p.initial_speed_m_s, STATE_NAMES[1]: 0.0, STATE_NAMES[2]: 0.0,
                        STATE_NAMES[3]: 0.0, STATE_NAMES[4]: 0.0, STATE_NAMES[5]: 0.0},
         state_bounds={STATE_NAMES[0]: p.speed_bounds_m_s,
@@ -226,6 +250,7 @@ def problem(p: Parameters = Parameters(), intervals: int = 150,
         control_rate_weights={CONTROL_NAMES[1]: (p.force_rate_weight, p.force_rate_scale_n)},
         initial_guess={STATE_NAMES[0]: p.guess_speed_m_s},
         lateral_offset_state=STATE_NAMES[3],
+        parameter_values={n: float(getattr(p, n)) for n in parameters},
     )
 
 
@@ -254,6 +279,9 @@ SCENARIO_PARAMETERS = (
     Parameter("steps", 4, "-", "RK4 steps per interval (multiple shooting)", low=1, high=100),
     Parameter("simple_bounds", True, "-",
               "pass variable bounds to the solver as bounds (false: as constraints, like Opti)"),
+    Parameter("condensed", False, "-",
+              "eliminate the collocation states per interval (same optimum, 8 NLP variables "
+              "per interval; IPOPT; scenarios.ocp.condensed)"),
 )
 
 
@@ -268,7 +296,8 @@ def run_scenario(setup, values):
 
     p = Parameters().replace(friction_coefficient=values.mu, stiffness_factor=values.B,
                              shape_factor=values.C, curvature_factor=values.E)
-    transcription = ocp.Transcription(values.transcription, values.scheme, values.degree, values.steps)
+    transcription = ocp.Transcription(values.transcription, values.scheme, values.degree, values.steps,
+                                      condensed=values.condensed)
     result = solve(p, values.N, transcription, _solver_options(values))
     metrics = {
         "manoeuvre_time_s": result.manoeuvre_time_s,
@@ -300,7 +329,7 @@ def run_scenario(setup, values):
     columns["arc_length_at_points_m"] = result.s_points_m
     return ScenarioResult(metrics=metrics, columns=columns, figure=figure,
                           inputs={"benchmark": "shared/bench/VD-OCP-1.md",
-                                  "transcription": result.transcription},
+                                  "transcription": result.transcription, "model": MODEL_LINE},
                           notes=notes)
 
 

@@ -10,7 +10,12 @@ vehicle model of a kind. The sweep, the sensitivities and the linear analysis sh
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from scenarios.errors import ScenarioError
+
+if TYPE_CHECKING:
+    from tyre import Tyre
 
 __all__ = ["TYRE_TARGETS", "MODELS", "apply_factors", "axle_factors", "with_factors",
            "build_model", "model_with_factors"]
@@ -19,7 +24,7 @@ TYRE_TARGETS = ("front", "rear", "tyres")
 MODELS = ("single_track", "single_track_linear", "two_track")
 
 
-def apply_factors(t, factors: dict):
+def apply_factors(t: Tyre, factors: dict) -> Tyre:
     """Tyre t with each of its typifying quantities multiplied by its factor (a float, a numpy
     array (M,) for a batch of tyres or a CasADi symbol): ``t.variant(**factors)``. A quantity
     the tyre does not support raises tyre.TyreError naming it and listing those it does."""

@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -133,6 +134,8 @@ def modes_over_lateral_acceleration(p, model: str, speed_m_s: float, acceleratio
     import vehicle
     from vehicle import steady_state
     m = model_with_factors(p, model, factors)
+    pairs: list[Any]
+    systems: list[Any]
     pairs, omegas, zetas, gains, systems = [], [], [], [], []
     state = None
     for level in np.asarray(accelerations, float):

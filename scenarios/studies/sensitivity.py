@@ -27,7 +27,9 @@ not differentiable at zero slip, where its exact jacobian is not finite):
   steer needed beyond the kinematic (Ackermann) steer L/R per unit lateral acceleration);
   d delta/d a = the delta-row of dz/da = -g_z^-1 g_a (implicit function theorem);
 * yaw-rate gain r/delta of the steady state at a_ref [1/s];
-* sideslip gradient d beta/d a_y;
+* sideslip gradient d beta/d a_y at constant speed (``constant_speed_sideslip_gradient_deg_per_g``:
+  ISO 4138's constant-speed value, b/V^2 below the constant-radius one that
+  steady_state_cornering reports unprefixed; K is the same in both tests in the linear range);
 * maximum lateral acceleration: the fold of the branch z(a) (the turning point where g_z is
   singular), solved as the extended system (Moore & Spence 1980, SIAM J. Numer. Anal. 17:567)
   G(z, w, a) = [g ; g_z w ; c^T w - 1] = 0.
@@ -43,6 +45,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -53,6 +56,13 @@ from scenarios.registry import Parameter, ScenarioResult, scenario
 from scenarios.studies.factors import build_model, with_factors
 
 DEG = 180.0 / math.pi
+FOLD_NEIGHBOURHOOD = 0.1   # the fold's Newton iterates stay within this many a_step of the
+                           # branch's last converged level (or the case has no fold)
+CONTINUITY = 0.5           # a march step is accepted only when Newton's correction of the
+                           # tangent prediction is at most this fraction of the predicted change
+                           # (scaled unknowns): the solution stays on the branch it started on
+MAX_CHANGE = 0.01          # and the predicted change of the scaled unknowns is at most this
+KINK = 0.005               # (or the correction below this, scaled)
 
 
 def _casadi():
@@ -106,7 +116,7 @@ class SteadyStateEquations:
         self._g_only = ca.Function("g_only", [z, a, theta], [g])
         self._symbols = dict(z=z, a=a, theta=theta, g=g, gz=gz, out=out)
         self._built = False
-        self._maps = {}
+        self._maps: dict[Any, Any] = {}
 
     def _build_metrics(self):
         """The metric, derivative and fold Functions (built on first use: a step steer needs
@@ -141,6 +151,7 @@ class SteadyStateEquations:
         self._fold = ca.Function("fold", [y, theta, c], [G, Gy])
         self._fold_derivative = ca.Function("fold_derivative", [y, theta, c],
                                             [-ca.solve(Gy, Gt)[2 * nz, :]])
+        self._ga = ca.Function("g_a", [z, a, theta], [ga])
         self._built = True
 
     # ------------------------------------------------------------------ batched evaluation
@@ -225,6 +236,24 @@ class SteadyStateEquations:
             ok &= converged & (sign == sign0)
         return z, ok, reason
 
+    def tangent(self, z, a, theta) -> np.ndarray:
+        """dz/da = -g_z^-1 g_a (nz, M) at the points z (the branch's tangent, implicit function
+        theorem); 0 in a column whose g_z is singular or not finite."""
+        m = z.shape[1]
+        self._build_metrics()
+        a = np.broadcast_to(np.asarray(a, float).reshape(1, -1), (1, m))
+        _, J = self.residual(z, a, theta)
+        ga = np.asarray(self._mapped(self._ga, m)(z, a, theta))
+        t = np.zeros_like(z)
+        finite = np.all(np.isfinite(J.reshape(m, -1)), axis=1) & np.all(np.isfinite(ga), axis=0)
+        for i in np.flatnonzero(finite):
+            try:
+                t[:, i] = -np.linalg.solve(J[i], ga[:, i])
+            except np.linalg.LinAlgError:
+                pass
+        t[:, ~np.all(np.isfinite(t), axis=0)] = 0.0
+        return t
+
     def metrics(self, z, a, theta):
         """(understeer gradient [rad/(m/s^2)], yaw-rate gain [1/s], sideslip gradient
         [rad/(m/s^2)]) per case, and their derivatives (M, 3, k) with respect to theta."""
@@ -236,9 +265,14 @@ class SteadyStateEquations:
 
     def maximum_lateral_acceleration(self, theta, a_start=1.0, a_step=1.0, a_limit=20.0,
                                      refinements=10):
-        """a_max per case: march the branch up in a (warm starts) until it fails, bisect the last
-        step ``refinements`` times (the last converged level: a_max to a_step/2^refinements),
-        then solve the fold system for the exact turning point and its derivative. Where the
+        """a_max per case: march the branch up in a until it fails, bisect the last step
+        ``refinements`` times (the last converged level: a_max to a_step/2^refinements); each
+        step is a predictor-corrector one (Newton from the tangent prediction, the step accepted
+        only close to it, its predicted change bounded: see the comments below), so the march
+        stays on the branch it started on and a_max is that branch's first turning point,
+        then solve the fold system for the exact turning point and its derivative (Newton from
+        the null vector of g_z at the last level, its iterates kept within FOLD_NEIGHBOURHOOD
+        a_step of that level; the fold accepted within 2 a_step/2^refinements of it). Where the
         branch ends without a smooth fold (a tyre force command held at its limit, say) the
         bisected level is a_max and its derivative is NaN. Returns (a_max, d a_max/d theta
         (M, k), ok)."""
@@ -249,16 +283,57 @@ class SteadyStateEquations:
         level = np.full(m, float(a_start))
         step = np.full(m, float(a_step))
         running = ok.copy()
-        for _ in range(400):
+        # predictor-corrector: each step starts Newton from the tangent prediction
+        # z + dz/da (a' - a) and is accepted only where Newton converges close to it (the
+        # correction at most CONTINUITY times the predicted change, unknowns scaled by their
+        # size at a_start plus their change over one a_step there) with det g_z of unchanged
+        # sign. Near a fold z(a) ~ z* - c sqrt(a* - a): the correction of a step reaching
+        # a fraction x of the way to a* is (2(1 - sqrt(1 - x))/x - 1) of the prediction, 0.5 at
+        # x = 0.89, so the steps up the branch pass; a Newton that converges to another part of
+        # the solution set (on a slightly asymmetric tyre pair, past the fold and a second
+        # turn, same det sign) is far from the prediction and is refused, the step halved.
+        tangent = self.tangent(z, level, theta)
+        floor = float(a_step) * np.abs(tangent)          # change over one a_step at a_start
+
+        def scale(z):
+            with np.errstate(all="ignore"):
+                size = np.abs(z) + floor
+            return np.where(np.isfinite(size) & (size > 0), size, 1.0)
+
+        size = scale(z)
+        smallest = a_step / 2 ** refinements
+        rate = np.linalg.norm(tangent / size, axis=0)     # scaled change per unit a
+        for _ in range(2000):
+            # the predicted change is kept below MAX_CHANGE (the step halved before Newton): near
+            # a fold the tangent grows without bound, and a trust region proportional to it
+            # would reach the other parts of the solution set
+            too_far = running & (step * rate > MAX_CHANGE)
+            while too_far.any():
+                step[too_far] *= 0.5
+                running &= ~(too_far & (step < smallest))
+                too_far = running & (step * rate > MAX_CHANGE)
             if not running.any():
                 break
             trial_level = np.where(running, level + step, level)
-            trial, converged, sign = self.newton(z, trial_level[None, :], theta)
-            good = running & converged & (sign == sign0)
+            change = tangent * (trial_level - level)
+            prediction = z + change
+            trial, converged, sign = self.newton(prediction, trial_level[None, :], theta)
+            with np.errstate(all="ignore"):
+                correction = np.linalg.norm((trial - prediction) / size, axis=0)
+                predicted = np.linalg.norm(change / size, axis=0)
+            # (a correction below KINK passes too: where the branch bends sharply, the
+            # correction is a fixed fraction of the step and passes once the step is small)
+            near = (correction <= np.maximum(CONTINUITY * predicted, KINK)) | (predicted == 0.0)
+            good = running & converged & (sign == sign0) & near
             z[:, good], level[good] = trial[:, good], trial_level[good]
+            if good.any():
+                tangent[:, good] = self.tangent(z, level, theta)[:, good]
+                size = scale(z)
+                rate = np.linalg.norm(tangent / size, axis=0)
+            step[good] = np.minimum(2.0 * step[good], float(a_step))
             shrink = running & ~good
             step[shrink] *= 0.5
-            running &= ~(shrink & (step < a_step / 2 ** refinements))
+            running &= ~(shrink & (step < smallest))
             running &= level < a_limit
         # fold: null vector of g_z at the last point, then Newton on the extended system
         _, J = self.residual(z, level[None, :], theta)
@@ -268,14 +343,15 @@ class SteadyStateEquations:
         y = np.vstack([z, w, level[None, :]])
         fold = self._mapped(self._fold, m)
         ny = 2 * self.nz + 1
-        G = np.asarray(fold(y, theta, c)[0])
-        start_norm = np.abs(G).max(axis=0)
-        active = np.isfinite(start_norm)
+        # (the start's |G| is tiny, w being the null vector at the last point: the first step,
+        # which moves a to the fold, raises it; an iterate is dropped only when it leaves the
+        # neighbourhood of the branch's end, not for a norm above the start's)
+        active = np.all(np.isfinite(y), axis=0)
         for _ in range(30):
             G, Gy = fold(y, theta, c)
             G = np.asarray(G)
             norm = np.abs(G).max(axis=0)
-            active &= np.isfinite(norm) & (norm < 100 * start_norm + 1e-6)
+            active &= np.isfinite(norm) & (np.abs(y[-1] - level) < FOLD_NEIGHBOURHOOD * a_step)
             active &= norm > 1e-10
             if not active.any():
                 break
@@ -286,7 +362,12 @@ class SteadyStateEquations:
                 except np.linalg.LinAlgError:
                     active[i] = False
         G = np.asarray(fold(y, theta, c)[0])
-        fold_ok = (np.abs(G).max(axis=0) < 1e-8) & (np.abs(y[-1] - level) < 1e-3)
+        # the branch's own fold lies within about the bisection's resolution of its last level
+        # (the march's Newton fails from there on); twice that is accepted, so that a case whose
+        # march stopped a little short still gets its fold (one case at its bisected level among
+        # neighbours at their folds would spoil every difference across the cases)
+        fold_ok = ((np.abs(G).max(axis=0) < 1e-8)
+                   & (np.abs(y[-1] - level) < 2.0 * a_step / 2 ** refinements))
         derivative = self._blocks(self._mapped(self._fold_derivative, m)(y, theta, c), 1, m,
                                   max(len(self.quantities), 1))[:, 0, :]
         a_max = np.where(fold_ok, y[-1], level)
@@ -311,7 +392,7 @@ def evaluate(equations: SteadyStateEquations, theta, reference_lateral_accelerat
     values = {
         "understeer_gradient_deg_per_g": K * _TO_DEG_PER_G,
         "yaw_rate_gain_1_per_s": h[1],
-        "sideslip_gradient_deg_per_g": h[2] * _TO_DEG_PER_G,
+        "constant_speed_sideslip_gradient_deg_per_g": h[2] * _TO_DEG_PER_G,
         "max_lateral_acceleration_m_s2": np.where(ok_max, a_max, np.nan),
         "characteristic_speed_m_s": np.where(K > 0, np.sqrt(np.abs(L / K)), np.nan),
         "critical_speed_m_s": np.where(K < 0, np.sqrt(np.abs(L / K)), np.nan),

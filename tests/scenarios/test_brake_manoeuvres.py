@@ -102,7 +102,7 @@ def sedan_parameters():
 
 def test_sine_with_dwell_at_6_5_a_passes_with_esc_and_fails_without():
     m, _ = metrics_of("sine_with_dwell", {"amplitude_factors": "6.5", "esc": "both",
-                                          "sample_time_s": 0.01})
+                                          "sample_time_s": 0.01, "roll_comparison": False})
     off, on = "esc_off.amplitude_6_5.", "esc_on.amplitude_6_5."
     assert m[off + "passed"] is False and m["esc_off.passed"] is False
     assert m[off + "yaw_rate_ratio_at_1_s_after_completion"] > 0.35          # it spins
@@ -113,6 +113,18 @@ def test_sine_with_dwell_at_6_5_a_passes_with_esc_and_fails_without():
     assert m[on + "max_brake_torque_n_m"] > 100.0 and m[off + "max_brake_torque_n_m"] == 0.0
     # the same steer for both (the car's 0.3 g steer)
     assert m[on + "steer_amplitude_deg"] == m[off + "steer_amplitude_deg"]
+
+
+def test_sine_with_dwell_with_the_roll_degree_of_freedom_passes_with_esc_alike():
+    """The body's roll mode (about 1.5-2 Hz) lies above the 0.7 Hz steer: the roll DOF changes
+    the ESC car's response by a few per cent, and it passes with either roll model."""
+    m, _ = metrics_of("sine_with_dwell", {"amplitude_factors": "6.5", "esc": "on",
+                                          "sample_time_s": 0.01, "roll_comparison": True})
+    quasi, dynamic = "amplitude_6_5.", "roll_dynamic.amplitude_6_5."
+    assert m[quasi + "passed"] is True and m[dynamic + "passed"] is True
+    assert m[dynamic + "peak_yaw_rate_deg_s"] == pytest.approx(m[quasi + "peak_yaw_rate_deg_s"],
+                                                               rel=0.10)
+    assert m[dynamic + "peak_yaw_rate_deg_s"] != m[quasi + "peak_yaw_rate_deg_s"]
 
 
 def test_the_single_track_runs_abs_and_refuses_the_rest_in_one_line():

@@ -52,7 +52,10 @@ def place(tmp_path):
     for name, text in {"negative": spec_text((-1.0, 1.0)), "zero": spec_text((0.0, 1.0)),
                        "nan": spec_text(("nan", 1.0)), "inf": spec_text(("inf", 1.0)),
                        "no_vehicle": spec_text(vehicle="missing_car.toml"),
-                       "no_tyre": spec_text(front_tyre="no_such_tyre")}.items():
+                       "no_tyre": spec_text(front_tyre="no_such_tyre"),
+                       "peak_ten": '[sweep]\nname = "p"\nscenario = "step_steer"\n'
+                                   '[[parameter]]\nname = "front.peak"\nvalues = [1.0, 10.0]\n'
+                       }.items():
         (tmp_path / f"{name}.toml").write_text(text)
     return tmp_path
 
@@ -81,6 +84,12 @@ BAD = [
     (["sweep", "{d}/inf.toml", "--out", "{d}/o"], ["inf", "finite"]),
     (["sweep", "{d}/no_vehicle.toml", "--out", "{d}/o"], ["missing_car.toml", "no such"]),
     (["sweep", "{d}/no_tyre.toml", "--out", "{d}/o"], ["no_such_tyre", "shipped tyre"]),
+    (["sweep", "{d}/peak_ten.toml", "--out", "{d}/o"],
+     ["front.peak = 10.0", "beyond wheel lock", "expected peak in (0, 3.87"]),
+    (["run", "step_steer", "--tyre", "bakker1987@peak=10", "--out", "{d}/o"],
+     ["peak = 10", "eq. 19", "expected peak in (0, 3.87"]),
+    (["run", "steady_state_cornering", "--set", "radius_m=3", "--out", "{d}/o"],
+     ["radius_m = 3 m", "smallest turning radius", "4.26"]),
     (["run", "step_steer", "--vehicle", "{d}/latin1_vehicle.toml", "--out", "{d}/o"],
      ["latin1_vehicle.toml", "UTF-8"]),
     (["run", "tyre_pure_slip", "--tyre", "bakker1987@name=2", "--out", "{d}/o"],
@@ -181,7 +190,8 @@ def test_a_run_cleans_the_temporaries_a_killed_run_left(place):
 # ------------------------------------------------------------------ good inputs still run
 
 QUANTITIES = ("cornering_stiffness", "peak", "longitudinal_stiffness", "side_force.a3")
-factors = st.floats(0.3, 3.0, allow_nan=False, allow_infinity=False)
+# within what the tyre's laws allow together (peak/stiffness ratios below 3.8: tyre.typifying)
+factors = st.floats(0.6, 1.6, allow_nan=False, allow_infinity=False)
 
 
 @settings(max_examples=25, deadline=None)

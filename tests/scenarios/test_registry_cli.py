@@ -98,7 +98,7 @@ def test_cli_runtime_input_errors(capsys, tmp_path):
                                 "--set", "radius=2", "--set", "model=single_track", "--set",
                                 "ramp_check=false")
     assert status != 0
-    assert "wheelbase" in err and len(err.strip().splitlines()) == 1
+    assert "smallest turning radius" in err and len(err.strip().splitlines()) == 1
     status, _, err = in_process(capsys, "run", "step_steer", "--out", str(tmp_path), "--set",
                                 "lateral_acceleration=14", "--set", "model=single_track")
     assert status != 0 and "not reachable" in err and len(err.strip().splitlines()) == 1

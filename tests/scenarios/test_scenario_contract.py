@@ -42,6 +42,7 @@ SMALL = {
     "linear_analysis": {"model": "single_track", "max_speed_m_s": 30.0},
     "vd_ocp_1": {"N": 12},
     "vd_ocp_1_fidelity": {"N": 6, "models": "benchmark"},
+    "vd_ocp_1_sweep": {"N": 6, "count": 2},
 }
 # left out, with the reason
 SKIP = {

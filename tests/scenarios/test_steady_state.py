@@ -2,6 +2,7 @@
 simulation and against the step steer; left/right mirror symmetry."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -214,3 +215,119 @@ def test_roll_dynamic_step_steer_settles_at_the_quasi_static_gain():
     assert quasi["road_wheel_angle_steady_state_deg"] < quasi["steer_angle_deg"]
     with pytest.raises(scenarios.ScenarioError, match="chassis=compliant"):
         run("step_steer", {**settings, "roll": "dynamic", "chassis": "rigid"})
+
+
+# ------------------------------------------------------------------ small radii (issue 16)
+
+@pytest.mark.parametrize("kind", ["single_track", "two_track"])
+@pytest.mark.parametrize("radius", [5.0, 10.0])
+def test_a_small_radius_branch_starts_at_the_kinematic_steer(clean_params, kind, radius):
+    """Below 20 m the branch is reached by continuation (speed down, then radius down) and
+    starts at walking pace; its steer at a_y -> 0 is the slip-free turn's, tan(delta) =
+    L/sqrt(R^2 - b^2) (the two-track with exact Ackermann), which Ackermann's L/R misses by
+    1 % (10 m) to 4 % (5 m)."""
+    p = clean_params.replace(ackermann_factor=1.0)
+    model = getattr(vehicle, kind)(p)
+    curve = SteadyStateSolver(model).constant_radius(radius)
+    ay, steer = curve["lateral_acceleration_m_s2"], curve["steer_angle_rad"]
+    assert curve["speed_m_s"][0] == pytest.approx(1.0, rel=1e-9)       # walking pace
+    at_zero = steer[0] - ay[0] * (steer[1] - steer[0]) / (ay[1] - ay[0])
+    kinematic = vehicle.steady_state.kinematic_steer(p, radius)
+    assert at_zero == pytest.approx(kinematic, rel=5e-5)
+    assert abs(p.wheelbase_m / radius / kinematic - 1) > 0.01
+    assert curve["yaw_rate_rad_s"] * radius == pytest.approx(curve["speed_m_s"], rel=1e-8)
+    assert ay.max() > 7.0 and curve.limit_reason.endswith("(limit)")
+
+
+def test_small_radius_steady_states_hold_in_a_simulation():
+    """The shipped (compliant) two-track car on an 8 m circle: the branch's steer and speed,
+    held in a simulation from straight running, settle on the same circle with the same
+    lateral acceleration and sideslip, at walking pace and at 4 m/s^2."""
+    from scenarios.analysis.driver import SpeedController, simulate
+    model = vehicle.two_track(vehicle.load("midsize_sedan"))
+    curve = SteadyStateSolver(model).constant_radius(8.0)
+    ay = curve["lateral_acceleration_m_s2"]
+    for target in (0.1, 4.0):
+        i = int(np.argmin(abs(ay - target)))
+        state = curve.states[i]
+        vx = state.x[model.states.vx_m_s]
+        steer = curve["steer_angle_rad"][i]
+        x0, _ = model.straight_running(vx)
+        controller = SpeedController(model, vx, state.longitudinal_force_n,
+                                     lambda t, x: steer * min(t / 2.0, 1.0))
+        out = simulate(model, x0, 14.0, controller, "held steer", max_step=0.05,
+                       t_eval=np.linspace(0.0, 14.0, 141)).outputs
+        radius = out["speed_m_s"][-1] / out["yaw_rate_rad_s"][-1]
+        assert radius == pytest.approx(8.0, rel=1e-3), target
+        assert out["lateral_acceleration_m_s2"][-1] == pytest.approx(ay[i], rel=2e-3), target
+        assert out["sideslip_angle_rad"][-1] == pytest.approx(curve["sideslip_angle_rad"][i],
+                                                              rel=2e-3, abs=1e-5), target
+
+
+def test_a_radius_the_car_cannot_drive_is_refused_in_one_line():
+    p = vehicle.load("midsize_sedan")
+    smallest = vehicle.steady_state.smallest_radius_m(p)
+    # the slip-free turn at the lock: the rear axle's line through the turn centre
+    assert smallest == pytest.approx(math.hypot(p.cg_to_rear_axle_m,
+                                                p.wheelbase_m / math.tan(p.max_steer_rad)))
+    assert vehicle.steady_state.kinematic_steer(p, smallest) == pytest.approx(p.max_steer_rad)
+    with pytest.raises(scenarios.ScenarioError, match=r"radius_m = 3 m .* smallest turning "
+                                                      r"radius .* 4\.26 m"):
+        scenarios.run("steady_state_cornering", settings={"radius_m": "3"})
+    # between the slip-free bound and what the two-track reaches (its wheels fight at
+    # ackermann_factor 0.5): the solver's own one-line reason
+    with pytest.raises(scenarios.ScenarioError, match=r"radius 4\.3 m is not reachable .* end at "
+                                                      r"radius 4\.4\d m.*lock 34\.4 deg"):
+        SteadyStateSolver(vehicle.two_track(p)).constant_radius(4.3)
+    curve = SteadyStateSolver(vehicle.two_track(p)).constant_radius(4.5)
+    assert curve.limit_reason == "the steer reaches its lock (limit)"
+    assert abs(curve["steer_angle_rad"][-1]) <= p.max_steer_rad
+
+
+@pytest.mark.parametrize("speed", [1.0, 2.0, 3.0])
+def test_the_two_track_steady_state_at_walking_pace_converges_or_refuses_clearly(clean_params,
+                                                                                 speed):
+    """vehicle.steady_state.solve at 1-3 m/s (issue 16: 'fails at speeds <= 3 m/s'): a small
+    lateral acceleration is a small circle, V^2/a_y; its steer is the slip-free turn's plus
+    the understeer K a_y (K < 4 deg/g here); a circle inside the lock is refused in one line."""
+    p = clean_params.replace(ackermann_factor=1.0)
+    model = vehicle.two_track(p)
+    for circle in (30.0, 8.0):
+        ay = speed ** 2 / circle
+        state = vehicle.steady_state.solve(model, speed, "lateral_acceleration", ay)
+        assert state.outputs["lateral_acceleration_m_s2"] == pytest.approx(ay, rel=1e-8)
+        radius = state.outputs["speed_m_s"] / state.outputs["yaw_rate_rad_s"]
+        kinematic = vehicle.steady_state.kinematic_steer(p, radius)
+        assert 0.0 < state.steer_angle_rad - kinematic < math.radians(4.0) * ay / 9.81
+    with pytest.raises(vehicle.VehicleError) as error:
+        vehicle.steady_state.solve(model, speed, "lateral_acceleration", speed ** 2 / 3.0)
+    text = str(error.value)
+    assert "\n" not in text and "circle of radius 3 m" in text, text
+    assert re.search(r"expected a radius of at least 4\.[234]\d m$", text), text
+
+
+def test_constant_radius_and_constant_speed_gradients_have_distinct_names():
+    """Issue 14: ``constant_radius_*`` and ``constant_speed_*`` for each gradient; the keys
+    without a prefix keep the constant-radius meaning. The sideslip gradients differ by the
+    yaw-velocity term b/V^2 (the slip-free sideslip b r/V grows with a_y only at constant
+    speed); the understeer gradients agree (delta - L/R removes the term L/V^2)."""
+    metrics = run("steady_state_cornering", {"ramp_check": False, "model": "single_track",
+                                             "budget_tyre_variant": "none"})
+    for name in ("understeer_gradient", "sideslip_gradient", "steering_wheel_angle_gradient",
+                 "roll_gradient"):
+        assert metrics[f"constant_radius_{name}_deg_per_g"] == metrics[f"{name}_deg_per_g"]
+        assert f"constant_speed_{name}_deg_per_g" in metrics
+    p = vehicle.load("midsize_sedan")
+    yaw_velocity_term = p.cg_to_rear_axle_m / 22.22 ** 2 * DEG * vehicle.GRAVITY_M_S2
+    assert yaw_velocity_term == pytest.approx(1.82, abs=0.01)
+    difference = (metrics["constant_speed_sideslip_gradient_deg_per_g"]
+                  - metrics["constant_radius_sideslip_gradient_deg_per_g"])
+    assert difference == pytest.approx(yaw_velocity_term, rel=0.03)
+    assert metrics["constant_speed_understeer_gradient_deg_per_g"] == pytest.approx(
+        metrics["constant_radius_understeer_gradient_deg_per_g"], rel=0.03)
+    # the steering-wheel angle gradients: ratio x (K + L/V^2) at constant speed (r/V =
+    # a_y/(V^2 cos beta) with a_y the body-axis acceleration)
+    ratio, L = p.steering.ratio, p.wheelbase_m
+    assert metrics["constant_speed_steering_wheel_angle_gradient_deg_per_g"] == pytest.approx(
+        ratio * (metrics["constant_speed_understeer_gradient_deg_per_g"]
+                 + L / 22.22 ** 2 * DEG * vehicle.GRAVITY_M_S2), rel=2e-5)   # cos(beta)

@@ -107,6 +107,70 @@ def test_cli_bad_spec_one_line_and_exit_status(tmp_path, capsys):
     assert len(err.splitlines()) == 1 and "sweep.chunk_sise" in err
 
 
+@pytest.mark.parametrize("value", ["jax", "", 3])
+def test_bad_backend_is_one_line_naming_the_value_and_the_choices(value):
+    with pytest.raises(ScenarioError) as info:
+        sweep.parse_spec(spec_dict(sweep__backend=value), "study.toml")
+    message = str(info.value)
+    assert "\n" not in message and f"sweep.backend = {value!r}" in message
+    assert all(choice in message for choice in ("auto", "numpy", "compiled"))
+
+
+def test_backend_of_the_spec_and_of_the_cli(tmp_path, monkeypatch):
+    assert sweep.parse_spec(spec_dict()).backend == "auto"
+    numpy_spec = sweep.parse_spec(spec_dict(sweep__backend="numpy"))
+    assert numpy_spec.backend == "numpy"
+    # the backend does not change the table (to rounding): a run may resume the other's
+    assert numpy_spec.digest() == sweep.parse_spec(spec_dict()).digest()
+    from scenarios.studies.sweep import cli
+    seen = []
+    monkeypatch.setattr(cli, "run", lambda spec, out, **kw: seen.append(spec.backend)
+                        or sweep.run(spec, out, workers=1, progress=False))
+    path = write_spec(tmp_path / "s.toml", f"""
+        [sweep]
+        name = "analytic"
+        scenario = "{MODULE}:analytic_cases"
+        backend = "numpy"
+        [[parameter]]
+        name = "front.cornering_stiffness"
+        values = [1.0, 2.0]
+        [[parameter]]
+        name = "rear.cornering_stiffness"
+        values = [1.0]
+    """)
+    assert sweep.main([str(path), "--out", str(tmp_path / "a"), "--quiet"]) == 0
+    assert sweep.main([str(path), "--out", str(tmp_path / "b"), "--quiet",
+                       "--backend", "compiled"]) == 0
+    assert seen == ["numpy", "compiled"]
+
+
+def test_cli_bad_backend_is_one_line(tmp_path, capsys):
+    assert sweep.main(["cornering_stiffness_map", "--backend", "jax"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "'jax'" in err and "compiled" in err
+
+
+def threads_cases(inputs, spec):
+    """The compiled path's thread count each worker process was given."""
+    from vehicle.compiled import THREADS_ENV, default_threads
+    a = inputs["front.cornering_stiffness"]
+    return {"threads_1": np.full(a.shape, float(default_threads())),
+            "env_1": np.full(a.shape, float(os.environ.get(THREADS_ENV, "nan")))}
+
+
+def test_local_workers_share_the_cores_for_the_compiled_path(tmp_path, monkeypatch):
+    from vehicle.compiled import THREADS_ENV
+    monkeypatch.delenv(THREADS_ENV, raising=False)
+    data = spec_dict(sweep__scenario=f"{MODULE}:threads_cases")
+    table = sweep.run(data, tmp_path, workers=2, progress=False)
+    cpus = len(os.sched_getaffinity(0))
+    np.testing.assert_array_equal(table.columns["threads_1"], max(cpus // 2, 1))
+    np.testing.assert_array_equal(table.columns["env_1"], max(cpus // 2, 1))
+    assert THREADS_ENV not in os.environ            # the caller's environment is untouched
+    monkeypatch.setenv(THREADS_ENV, "3")            # the user's own setting wins
+    assert sweep.executors.worker_threads(2) == 3
+
+
 # ------------------------------------------------------------------ designs
 
 def test_grid_is_every_combination_last_fastest():

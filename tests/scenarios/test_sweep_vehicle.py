@@ -110,15 +110,25 @@ def test_cases_do_not_depend_on_their_batch(tmp_path):
 
 
 def test_unreachable_target_is_recorded_and_the_sweep_goes_on(tmp_path):
-    data = step_steer_spec("single_track", lateral_acceleration_m_s2=8.5, duration_s=1.5)
-    data["parameter"] = [{"name": "tyres.peak", "values": [0.5, 1.0]}]
-    table = sweep.run(data, tmp_path, workers=1, progress=False)
+    # the target lies between the two cars' limits: the fold of their steady-state branches
+    # (the steady_state scenario, another computation than the step steer's steer solve)
+    peaks = [0.5, 1.0]
+    limits = {"sweep": {"name": "limits", "scenario": "steady_state", "model": "single_track"},
+              "parameter": [{"name": "tyres.peak", "values": peaks}]}
+    low_limit, high_limit = sweep.run(limits, tmp_path / "limits", workers=1, progress=False
+                                      ).columns["max_lateral_acceleration_m_s2"]
+    assert low_limit < 0.7 * high_limit
+    target = 0.5 * (low_limit + high_limit)
+    data = step_steer_spec("single_track", lateral_acceleration_m_s2=target, duration_s=1.5)
+    data["parameter"] = [{"name": "tyres.peak", "values": peaks}]
+    table = sweep.run(data, tmp_path / "steps", workers=1, progress=False)
     low, high = table.columns["tyres.peak"] == 0.5, table.columns["tyres.peak"] == 1.0
     assert table.columns["status"][low][0] == "failed"
     assert table.columns["reason"][low][0].startswith("unreachable target")
     assert math.isnan(table.columns["yaw_rate_response_time_s"][low][0])
     assert table.columns["status"][high][0] == "ok"
-    assert table.columns["steady_state_lateral_acceleration_m_s2"][high][0] > 7.0
+    assert table.columns["steady_state_lateral_acceleration_m_s2"][high][0] == pytest.approx(
+        target, rel=0.05)
 
 
 def test_vehicle_parameters_are_swept_and_bad_ones_recorded(tmp_path):
@@ -148,3 +158,18 @@ def test_vehicle_sweep_local_processes_equal_dask(tmp_path):
     assert not local.failed().any()
     assert (tmp_path / "dask" / "table.csv").read_bytes() == \
         (tmp_path / "local" / "table.csv").read_bytes()
+
+
+def test_numpy_and_compiled_backends_give_the_same_table(tmp_path):
+    from vehicle import compiled
+    if compiled.find_compiler() is None:
+        pytest.skip("no C compiler on this machine")
+    data = step_steer_spec("single_track", duration_s=0.6, steer_start_s=0.05)
+    tables = {}
+    for backend in ("numpy", "compiled"):
+        data["sweep"]["backend"] = backend     # "compiled": a case fails if it cannot be had
+        tables[backend] = sweep.run(data, tmp_path / backend, workers=1, progress=False)
+        assert not tables[backend].failed().any()
+    for name in tables["numpy"].metrics:
+        np.testing.assert_allclose(tables["compiled"].columns[name], tables["numpy"].columns[name],
+                                   rtol=1e-9, atol=1e-12, err_msg=name)

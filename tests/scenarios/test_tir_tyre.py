@@ -16,7 +16,7 @@ TIR = "MagicFormula61_Parameters"
 # duration_s=0.5 (the MF 6.1 slip inversion in every rhs call); 2 s on bakker1987, where
 # tests/scenarios/test_scenario_contract.py runs it
 SKIP = {"vd_ocp_1", "vd_ocp_braking_in_turn", "vd_ocp_1_fidelity", "vd_ocp_1_study",
-        "linear_analysis", "sweep_cornering_stiffness"}
+        "vd_ocp_1_sweep", "linear_analysis", "sweep_cornering_stiffness"}
 SMALL = {
     "steady_state_cornering": {"ramp_check": False},
     "step_steer": {"duration_s": 1.5, "model": "single_track"},

@@ -98,7 +98,7 @@ def test_variant_scales_exactly_its_quantities(cornering, longitudinal, aligning
     from tyre.typifying import variant
 
     v = variant(C, cornering_stiffness=cornering, longitudinal_stiffness=longitudinal,
-                aligning_stiffness=aligning, peak=peak)
+                aligning_stiffness=aligning, peak=peak, check=False)  # the mapping, not the limits
     for kind, k_factor, d_factor in (("side_force", cornering, peak),
                                      ("brake_force", longitudinal, peak),
                                      ("aligning_torque", aligning, 1.0)):

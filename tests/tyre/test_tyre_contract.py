@@ -23,7 +23,8 @@ SAMPLES = sorted((registry.template_of(path), path.stem)
                  for path in sorted(tyre.DATA.iterdir())
                  if path.suffix in (".toml", ".tir") and not path.stem.endswith("_table1"))
 CASES = [(template, name, "native") for template, name in SAMPLES] + [
-    ("MF87", "bakker1987", "ellipse")]
+    ("MF87", "bakker1987", "ellipse"),
+    ("MF61", "MagicFormula61_Parameters", "mounted_left")]   # TYRESIDE 'RIGHT': the mirror
 LOAD_FRACTIONS = (0.25, 0.45)     # of the upper end of the tyre's load range
 CAMBER_RAD = 0.03
 KAPPA = np.array([-0.4, -0.08, -0.01, -1e-4, 0.0, 2e-3, 0.05, 0.3])
@@ -38,6 +39,10 @@ def _id(case):
 @pytest.fixture(scope="module", params=CASES, ids=_id)
 def t(request):
     template, name, law = request.param
+    if law.startswith("mounted_"):
+        mounted = tyre.load(name).mounted_on(law.split("_")[1])
+        assert mounted.mirrored
+        return mounted
     return tyre.load(name).with_combination(law)
 
 

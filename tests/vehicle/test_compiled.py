@@ -163,3 +163,26 @@ def test_mf6_tyre_and_one_case_on_scalar_lanes(sedan):
             for backend in ("numpy", "compiled")]
     assert _relative(_states(runs[1]), _states(runs[0])) < TOLERANCE
     assert compiled.integrator(m, "ros2", False, cases=1).width == 1
+
+
+def test_models_of_one_structure_share_their_step_and_keep_their_own_cases(sedan):
+    # a sweep's chunks: the same quantities varied, other values; one build serves them all
+    def chunk(factors, **options):
+        tyres = sedan.with_tyres(front=sedan.tyre_front.variant(cornering_stiffness=factors),
+                                 rear=sedan.tyre_rear.variant(peak=factors[::-1]))
+        return vehicle.single_track(tyres, load_transfer_iterations=1, **options)
+    first, second = chunk(np.linspace(0.8, 1.2, 3)), chunk(np.linspace(0.7, 0.9, 3))
+    assert compiled.integrator(second, "ros2", True).library is \
+        compiled.integrator(first, "ros2", True).library
+    assert compiled.is_loaded(chunk(np.linspace(0.9, 1.1, 3)), "ros2", True)  # "auto" uses it
+    X0, controller = _step_steer_batch(second, 3, start=vehicle.single_track(sedan))
+    runs = [vehicle.simulate_batch(second, X0, T_END, DT, controller, save_every=20,
+                                   warm_start_loads=True, backend=backend)
+            for backend in ("numpy", "compiled")]
+    assert _relative(_states(runs[1]), _states(runs[0])) < TOLERANCE
+    # another varied quantity, or another option, is another structure
+    other = vehicle.single_track(sedan.with_tyres(front=sedan.tyre_front.variant(
+        peak=np.linspace(0.8, 1.2, 3))), load_transfer_iterations=1)
+    keys = {compiled.codegen.structure_key(m) for m in
+            (first, second, other, chunk(np.linspace(0.8, 1.2, 3), load_transfer=False))}
+    assert len(keys) == 3

@@ -88,7 +88,10 @@ def test_standstill_with_brakes_held_against_drive(model):
     assert bound < 0.01
 
 
-def test_pulling_away_from_rest(model):
+@pytest.mark.parametrize("relaxation", ["off", "on"])
+def test_pulling_away_from_rest(sedan, relaxation):
+    """Also with the transient tyre (vehicle.relaxation: its low-speed weight at rest)."""
+    model = vehicle.two_track(sedan, relaxation=relaxation)
     x = model.state_vector()
     u = model.control(0.0, 3000.0)
     result = vehicle.simulate(model, x, 4.0, lambda t, x: u, rtol=1e-6, atol=1e-6)

@@ -214,3 +214,41 @@ def test_lag_rates_use_the_tyre_relaxation_lengths(paper_tyre):
     sigma_kappa, sigma_alpha = paper_tyre.relaxation_lengths(3500.0)
     assert relaxation.lag_rates(paper_tyre, 3500.0, -0.1, 0.05, 0.0, 0.0, 20.0) == \
         pytest.approx((-0.1 * 20.0 / sigma_kappa, 0.05 * 20.0 / sigma_alpha), rel=1e-14)
+
+
+@pytest.mark.parametrize("lateral_load_transfer", [False, True], ids=["tyre_pairs", "four_tyres"])
+@pytest.mark.parametrize("speed", [10.0, 30.0])
+def test_linearised_single_track_model_is_the_closed_form(sedan_no_camber, speed,
+                                                          lateral_load_transfer):
+    """vehicle.single_track(relaxation="on") linearised by vehicle.linearize (CasADi's exact
+    jacobian) at straight running: its steer-to-(yaw rate, vy) response is the closed form above
+    with the model's axle cornering stiffnesses and the tyres' lateral relaxation lengths at the
+    static loads (rigid car without camber, aligning torque, drag or rolling resistance: the
+    closed form's assumptions); relaxation "off" is the same closed form with sigma -> 0."""
+    import vehicle
+    p = sedan_no_camber.replace(drag_area_m2=0.0, rolling_resistance_coefficient=0.0)
+    load_f, load_r = p.static_wheel_loads_n
+    responses = {}
+    for choice in ("on", "off"):
+        m = vehicle.single_track(p, relaxation=choice, aligning_torque=False,
+                                 lateral_load_transfer=lateral_load_transfer)
+        x0, u0 = m.straight_running(speed)
+        system = vehicle.linearize(m, x0, u0, inputs=["steer_angle_rad"],
+                                   outputs=["yaw_rate_rad_s", "vy_m_s"])
+        closed = dict(m=p.mass_kg, iz=p.yaw_inertia_kg_m2, a=p.cg_to_front_axle_m,
+                      b=p.cg_to_rear_axle_m, cf=m.cornering_stiffness_front_n_per_rad,
+                      cr=m.cornering_stiffness_rear_n_per_rad, v=speed,
+                      sigma_f=p.tyre_front.relaxation_lengths(load_f)[1] if choice == "on"
+                      else 0.0,
+                      sigma_r=p.tyre_rear.relaxation_lengths(load_r)[1] if choice == "on"
+                      else 0.0)
+        a, b, c, d = (np.asarray(v) for v in (system.A, system.B, system.C, system.D))
+        for f in np.logspace(-1, math.log10(5.0), 12):
+            s = 2j * math.pi * f
+            h = (c @ np.linalg.solve(s * np.eye(len(a)) - a, b) + d).ravel()
+            yaw, lateral = _closed_form(closed, s)
+            assert h[0] == pytest.approx(yaw, rel=1e-8), (choice, f)
+            assert h[1] == pytest.approx(lateral, rel=1e-8), (choice, f)
+        responses[choice] = h
+    # at 5 Hz the relaxation shows: the yaw rate lags further behind the steer
+    assert np.angle(responses["on"][0]) < np.angle(responses["off"][0]) - 0.05

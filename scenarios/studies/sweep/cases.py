@@ -11,14 +11,17 @@ parameters (``vehicle.FIELD`` inputs) form one batch (:func:`grouped`).
 from __future__ import annotations
 
 import importlib
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from scenarios.analysis.metrics import lateral_acceleration, step_response
 from scenarios.errors import ScenarioError
 from scenarios.studies.factors import TYRE_TARGETS, apply_factors, axle_factors, build_model
-from scenarios.studies.sweep.spec import SweepSpec, load_parameters, one_line
+from scenarios.studies.sweep.spec import OCP_SCENARIOS, SweepSpec, load_parameters, one_line
+
+if TYPE_CHECKING:
+    from vehicle import Model, VehicleParameters
 
 __all__ = ["evaluate_chunk", "evaluator", "grouped", "base_parameters", "case_groups",
            "vehicle_changes", "registered_scenario_group", "step_steer_group", "step_steer_cases",
@@ -46,6 +49,8 @@ def evaluator(spec: SweepSpec) -> Callable:
     """The function ``f(inputs, spec) -> dict of (M,) metric arrays`` of the spec's scenario."""
     if ":" in spec.scenario:
         return _custom_function(spec.scenario)
+    if spec.scenario in OCP_SCENARIOS:
+        return _custom_function(OCP_SCENARIOS[spec.scenario])
     if spec.scenario in EVALUATORS:
         return EVALUATORS[spec.scenario]
     return grouped(registered_scenario_group)
@@ -107,7 +112,7 @@ def vehicle_changes(inputs: dict) -> dict:
             if name.startswith("vehicle.")}
 
 
-def base_parameters(spec: SweepSpec):
+def base_parameters(spec: SweepSpec) -> VehicleParameters:
     """vehicle.VehicleParameters of the spec with its tyres (no swept changes)."""
     return load_parameters(spec.vehicle, spec.front_tyre, spec.rear_tyre, spec.source)
 
@@ -123,7 +128,7 @@ def case_groups(inputs: dict) -> list[np.ndarray]:
     return [np.flatnonzero(inverse.ravel() == g) for g in range(inverse.max() + 1)]
 
 
-def grouped(function):
+def grouped(function: Callable[..., dict]) -> Callable[[dict, SweepSpec], dict]:
     """Run ``function(parameters, front_factors, rear_factors, inputs, spec) -> dict`` once per
     group of cases sharing vehicle parameters; a group whose parameters are rejected is failed."""
     def evaluate(inputs: dict, spec: SweepSpec) -> dict:
@@ -189,7 +194,7 @@ def registered_scenario_group(p, front, rear, part, spec):
 # --------------------------------------------------------------------------------------------
 # Batch step steer (ISO 7401)
 
-def straight_running(model, speed_m_s: float, m: int):
+def straight_running(model: Model, speed_m_s: float, m: int) -> tuple[np.ndarray, np.ndarray]:
     """(X0 (n, M), longitudinal force command (M,)): every case's straight running at the speed,
     the steady state with the steer held at 0 (:func:`vehicle.steady_state.solve_batch`; each
     case with its own tyres when they hold arrays). ScenarioError if a case has none."""
@@ -204,7 +209,8 @@ def straight_running(model, speed_m_s: float, m: int):
     return state.x, state.longitudinal_force_n
 
 
-def steer_for_lateral_acceleration(model, speed_m_s: float, target_m_s2: float, m: int):
+def steer_for_lateral_acceleration(model: Model, speed_m_s: float, target_m_s2: float,
+                                   m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(steer (M,) [rad], ok (M,), reason (M,)): the road-wheel steer angle of each case's
     steady turn at lateral acceleration target_m_s2 and constant speed
     (:func:`vehicle.steady_state.solve_batch`, natural continuation in two steps from straight
@@ -252,9 +258,9 @@ def step_steer_group(p, front, rear, part, spec):
 
 
 def batch_backend(spec: SweepSpec) -> str:
-    """The spec's integration backend for batch scenarios: ``spec.backend`` ("auto", "numpy"
-    or "compiled", vehicle.simulate_batch), "auto" when the spec has none."""
-    return getattr(spec, "backend", None) or "auto"
+    """The spec's integration backend for batch scenarios: ``sweep.backend`` ("auto", "numpy"
+    or "compiled", vehicle.simulate_batch; the CLI's --backend overrides it)."""
+    return spec.backend
 
 
 def _step_steer_metrics(result, steer, ok, reason, reference_time_s: float) -> dict:

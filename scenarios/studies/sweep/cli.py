@@ -1,4 +1,5 @@
-"""``python -m scenarios sweep SPEC [--out DIR] [--scheduler ADDRESS] [--workers N]``.
+"""``python -m scenarios sweep SPEC [--out DIR] [--scheduler ADDRESS] [--workers N]
+[--backend auto|numpy|compiled]``.
 
 SPEC is a TOML file (relative to the current folder) or the name of a shipped spec
 (``cornering_stiffness_map``). The output goes to ``./results/sweeps/NAME`` of the current folder
@@ -8,13 +9,16 @@ unless ``--out`` says otherwise.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
+from collections.abc import Sequence
 
 from scenarios.errors import ScenarioError
 from scenarios.validation import output_directory, scheduler_address
 from scenarios.studies.sweep.engine import default_out, run
 from scenarios.studies.sweep.plots import plot
 from scenarios.studies.sweep.spec import load_spec, shipped_specs
+from vehicle.simulate import BATCH_BACKENDS
 
 __all__ = ["main"]
 
@@ -38,6 +42,8 @@ def _parser(prog: str) -> argparse.ArgumentParser:
     parser.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 "
                         "(needs pip install 'magic-formula-vd[dask]')")
     parser.add_argument("--workers", type=int, help="local worker processes (default: CPUs)")
+    parser.add_argument("--backend", choices=BATCH_BACKENDS,
+                        help="batch integration backend (overrides the spec's sweep.backend)")
     parser.add_argument("--plot", action="store_true", help="also write DIR/table.png")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
@@ -49,14 +55,17 @@ def _known_errors():
     return (ScenarioError, tyre.TyreError, vehicle.VehicleError)
 
 
-def main(argv=None, prog: str = "python -m scenarios sweep") -> int:
-    """python -m scenarios sweep SPEC [--out DIR] [--scheduler ADDRESS] [--workers N]"""
+def main(argv: Sequence[str] | None = None, prog: str = "python -m scenarios sweep") -> int:
+    """python -m scenarios sweep SPEC [--out DIR] [--scheduler ADDRESS] [--workers N]
+    [--backend B]"""
     try:
         args = _parser(prog).parse_args(argv)
     except SystemExit as exit_:
         return int(exit_.code or 0)
     try:
         spec = load_spec(args.spec)       # every field checked, vehicle and tyres resolved
+        if args.backend is not None:
+            spec = dataclasses.replace(spec, backend=args.backend)
         scheduler_address(args.scheduler)
         out = args.out if args.out is not None else default_out(spec)
         output_directory(out)

@@ -16,6 +16,7 @@ import os
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
 
@@ -25,6 +26,9 @@ from scenarios.studies.sweep.cases import evaluate_chunk
 from scenarios.studies.sweep.spec import SweepSpec, load_spec, parse_spec
 from scenarios.studies.sweep.table import (SweepTable, assemble, atomic_write, chunk_path,
                                            read_chunk, write_chunk, write_table)
+
+if TYPE_CHECKING:
+    from distributed import Client
 
 __all__ = ["design", "chunk_bounds", "run", "default_out", "Progress", "DEFAULT_ROOT"]
 
@@ -73,8 +77,8 @@ class Progress:
     ``interval_s`` seconds and at the end, so logs stay short.
     """
 
-    def __init__(self, total: int, done: int = 0, label: str = "sweep", stream=None,
-                 width: int = 30, interval_s: float = 2.0):
+    def __init__(self, total: int, done: int = 0, label: str = "sweep",
+                 stream: TextIO | None = None, width: int = 30, interval_s: float = 2.0):
         self.total, self.done, self.label, self.width = total, done, label, width
         self.stream = stream if stream is not None else sys.stderr
         self.start_done, self.start = done, time.perf_counter()
@@ -94,7 +98,7 @@ class Progress:
         return (f"{self.label} [{'#' * filled}{'.' * (self.width - filled)}] "
                 f"{self.done}/{self.total} cases{failed}, {rate:.3g} cases/s, {eta} left")
 
-    def update(self, cases: int, failed: int = 0, final: bool = False):
+    def update(self, cases: int, failed: int = 0, final: bool = False) -> None:
         self.done += cases
         self.failed += failed
         now = time.perf_counter()
@@ -109,7 +113,7 @@ class Progress:
         self.stream.write(("\r" if self.tty else "") + self.line() + end)
         self.stream.flush()
 
-    def close(self):
+    def close(self) -> None:
         self.update(0, final=True)
 
 
@@ -180,8 +184,10 @@ def _executor(spec, todo, chunk_inputs, scheduler, workers):
     return executors.serial(evaluate_chunk, spec, todo, chunk_inputs)
 
 
-def run(spec, out_dir=None, scheduler=None, workers: int | None = None,
-        progress: bool = True, stream=None) -> SweepTable:
+def run(spec: SweepSpec | str | os.PathLike[str] | dict[str, Any],
+        out_dir: str | os.PathLike[str] | None = None, scheduler: str | Client | None = None,
+        workers: int | None = None, progress: bool = True,
+        stream: TextIO | None = None) -> SweepTable:
     """Run (or resume) a sweep; returns its table and writes out_dir/table.csv and table.npz.
 
     spec: a SweepSpec, a spec file path, a shipped spec's name or a dict (the parsed TOML).

@@ -8,9 +8,11 @@ module-level function, such as :func:`scenarios.studies.sweep.cases.evaluate_chu
 
 from __future__ import annotations
 
+import os
+
 from scenarios.errors import ScenarioError
 
-__all__ = ["serial", "processes", "dask", "DASK_MISSING"]
+__all__ = ["serial", "processes", "dask", "worker_threads", "DASK_MISSING"]
 
 DASK_MISSING = ("a Dask scheduler needs Dask, which is not installed: pip install "
                 "'magic-formula-vd[dask]' (or run without --scheduler: local processes)")
@@ -22,12 +24,34 @@ def serial(evaluate, spec, todo, chunk_inputs):
         yield index, evaluate(spec, index, chunk_inputs[index])
 
 
+def worker_threads(workers: int) -> int:
+    """Cores for the compiled path (OpenMP) in each of ``workers`` local processes: the CPUs
+    shared out (1 each when there are as many workers as CPUs), so that they do not
+    oversubscribe the machine; ``$VEHICLE_COMPILED_THREADS`` of the caller wins when set."""
+    from vehicle.compiled import THREADS_ENV
+    if os.environ.get(THREADS_ENV):
+        return max(int(os.environ[THREADS_ENV]), 1)
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:   # pragma: no cover - not Linux
+        cpus = os.cpu_count() or 1
+    return max(cpus // max(int(workers), 1), 1)
+
+
+def _init_worker(threads: int):
+    from vehicle.compiled import THREADS_ENV
+    os.environ[THREADS_ENV] = str(threads)
+
+
 def processes(evaluate, spec, todo, chunk_inputs, workers: int):
     """A local pool of ``workers`` processes; a dead worker is a one-line ScenarioError (the
-    finished chunks are saved by the caller as they arrive)."""
+    finished chunks are saved by the caller as they arrive). Each worker's compiled path uses
+    :func:`worker_threads` cores; the first compiles, the others load the library from the
+    disk cache."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker,
+                             initargs=(worker_threads(workers),)) as pool:
         futures = {pool.submit(evaluate, spec, index, chunk_inputs[index]): index
                    for index in todo}
         try:

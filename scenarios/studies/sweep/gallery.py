@@ -14,6 +14,7 @@ from scenarios.errors import ScenarioError
 from scenarios.registry import Parameter, ScenarioResult, scenario
 from scenarios.studies.sweep.cases import base_parameters
 from scenarios.studies.sweep.engine import run
+from scenarios.studies.sweep.plots import filled_map
 from scenarios.studies.sweep.spec import parse_spec
 
 __all__ = ["sweep_cornering_stiffness"]
@@ -102,11 +103,10 @@ def _maps(table, vehicle_name: str, parameters):
                            (axes[1], "yaw_rate_response_time_s",
                             "yaw-rate response time [s]")):
         values = grid(table.columns[key])
-        top = np.nanpercentile(values, 90)
-        mesh = ax.contourf(levels, levels, np.minimum(values, top), cmap="viridis",
-                           levels=np.linspace(np.nanmin(values), top, 16))
-        fig.colorbar(mesh, ax=ax, label=label + (" (clipped at the 90th percentile)"
-                                                 if key.endswith("_s") else ""))
+        clipped = key.endswith("_s")     # a few slow, strongly oversteering cases
+        top = np.nanpercentile(values, 90) if clipped else np.nanmax(values)
+        filled_map(ax, levels, levels, np.minimum(values, top),
+                   label + (" (clipped at the 90th percentile)" if clipped else ""))
         if np.nanmin(understeer) < 0 < np.nanmax(understeer):
             line = ax.contour(levels, levels, understeer, levels=[0.0], colors="white",
                               linewidths=2.0)

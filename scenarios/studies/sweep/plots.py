@@ -3,6 +3,8 @@ neutral-steer line of an understeer gradient) or scatter against each input (Lat
 
 from __future__ import annotations
 
+import os
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -10,12 +12,17 @@ import numpy as np
 from scenarios.studies.factors import TYRE_TARGETS
 
 if TYPE_CHECKING:  # the table module imports this one to plot itself
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
     from scenarios.studies.sweep.table import SweepTable
 
-__all__ = ["plot", "draw", "label"]
+__all__ = ["plot", "draw", "filled_map", "label"]
 
 
-def plot(table: SweepTable, path=None, metrics=None, title: str | None = None, ax=None):
+def plot(table: SweepTable, path: str | os.PathLike[str] | None = None,
+         metrics: Sequence[str] | None = None, title: str | None = None,
+         ax: Axes | None = None) -> Figure:
     """Metric against parameter (one swept input), a filled map with contours (a 2-D grid, the
     zero contour of an understeer gradient drawn as the neutral-steer line) or scatter against
     each input (Latin hypercube), one panel per metric (at most four). With ``ax`` (a matplotlib
@@ -43,7 +50,6 @@ def plot(table: SweepTable, path=None, metrics=None, title: str | None = None, a
 
 def draw(table: SweepTable, metric: str, ax):
     """One metric of the table into the Axes ``ax`` (the panel :func:`plot` draws)."""
-    from matplotlib.ticker import MaxNLocator
     ok = ~table.failed()
     inputs = table.inputs
     values = np.asarray(table.columns[metric], float)
@@ -57,14 +63,7 @@ def draw(table: SweepTable, metric: str, ax):
         iy = np.searchsorted(y, table.columns[inputs[1]])
         z[iy, ix] = np.where(ok, values, np.nan)
         finite = z[np.isfinite(z)]
-        if finite.size and finite.min() < finite.max():  # round levels: round colour-bar ticks
-            levels = MaxNLocator(nbins=12).tick_values(finite.min(), finite.max())
-        else:
-            levels = 14
-        mesh = ax.contourf(x, y, z, levels=levels, cmap="viridis")
-        bar = ax.figure.colorbar(mesh, ax=ax, label=text)
-        bar.locator = MaxNLocator(nbins=7)
-        bar.update_ticks()
+        filled_map(ax, x, y, z, text)
         if "understeer_gradient" in metric and finite.size and finite.min() < 0.0 < finite.max():
             line = ax.contour(x, y, z, levels=[0.0], colors="white", linewidths=2.0)
             ax.clabel(line, fmt={0.0: "neutral steer"}, fontsize=8)
@@ -83,6 +82,22 @@ def draw(table: SweepTable, metric: str, ax):
     ax.set_title(text)
     ax.grid(True, alpha=0.3)
     return ax
+
+
+def filled_map(ax, x, y, z, text: str):
+    """contourf of z (len(y), len(x)) on round levels (the colour bar's ticks are round numbers,
+    at most about 7 of them), with its colour bar labelled ``text``; returns the bar."""
+    from matplotlib.ticker import MaxNLocator
+    finite = z[np.isfinite(z)]
+    if finite.size and finite.min() < finite.max():
+        levels = MaxNLocator(nbins=12).tick_values(finite.min(), finite.max())
+    else:
+        levels = 14
+    mesh = ax.contourf(x, y, z, levels=levels, cmap="viridis")
+    bar = ax.figure.colorbar(mesh, ax=ax, label=text)
+    bar.locator = MaxNLocator(nbins=7)
+    bar.update_ticks()
+    return bar
 
 
 def label(name: str) -> str:

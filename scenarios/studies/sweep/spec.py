@@ -6,7 +6,8 @@ Format (TOML; every key is checked, an unknown key is a one-line error naming it
     name = "cornering_stiffness_map"  # names the default output directory ./results/sweeps/NAME
     scenario = "step_steer"           # step_steer | steady_state (batch) | any registered vehicle
                                       #  scenario (braking_in_turn, ...: case by case, its own
-                                      #  --set parameters in [settings]) | "package.module:function"
+                                      #  --set parameters in [settings]) | vd_ocp_1 (optimal
+                                      #  control, see below) | "package.module:function"
     model = "two_track"               # single_track | two_track
     vehicle = "midsize_sedan"         # shipped vehicle name or a .toml path (relative to the spec)
     front_tyre = "bakker1987"         # shipped tyre name or a coefficient file path; "vehicle"
@@ -15,6 +16,10 @@ Format (TOML; every key is checked, an unknown key is a one-line error naming it
     samples = 100                     # latin_hypercube only: number of cases
     seed = 0                          # latin_hypercube only: scipy.stats.qmc seed
     chunk_size = 256                  # cases per chunk (the chunks, not the workers, fix results)
+    backend = "auto"                  # batch integration: "numpy", "compiled" (C generated from
+                                      #  the model's equations, compiled once and cached; needs a
+                                      #  C compiler) or "auto" (compiled where available and
+                                      #  worth it, else numpy); the CLI's --backend overrides it
 
     [settings]                        # the scenario's settings (see StepSteerSettings,
     speed_m_s = 22.222                #  SteadyStateSettings below; custom scenarios get the dict)
@@ -39,11 +44,36 @@ unit); cases sharing vehicle values are integrated as one batch.
 Scenarios: ``step_steer`` (:class:`StepSteerSettings`; ISO 7401 metrics such as
 ``yaw_rate_response_time_s``, ``yaw_rate_overshoot_ratio``, ``yaw_rate_gain_1_per_s``, the same for
 lateral acceleration), ``steady_state`` (:class:`SteadyStateSettings`;
-``understeer_gradient_deg_per_g``, ``yaw_rate_gain_1_per_s``, ``sideslip_gradient_deg_per_g``,
+``understeer_gradient_deg_per_g``, ``yaw_rate_gain_1_per_s``, ``constant_speed_sideslip_gradient_deg_per_g`` (at the sweep's constant speed: it differs from the constant-radius gradient by b/V^2),
 ``max_lateral_acceleration_m_s2``, ``characteristic_speed_m_s`` / ``critical_speed_m_s``). A custom
 scenario ``"package.module:function"`` is called as ``function(inputs, spec)`` with inputs a dict
 parameter name -> (M,) array (one chunk) and returns a dict of (M,) metric arrays, optionally with
 ``"failure"``: (M,) reasons ("" for a good case).
+
+Optimal control: ``scenario = "vd_ocp_1"`` sweeps the VD-OCP-1 minimum-time corner
+(:mod:`scenarios.ocp.studies`, :func:`scenarios.ocp.studies.sweep_cases`) over quantities of the
+benchmark's own car and tyres, which become the NLP parameters of one condensed NLP built once
+per worker process and solved per case::
+
+    [sweep]
+    name = "ocp_grip"
+    scenario = "vd_ocp_1"             # no model, vehicle, front_tyre, rear_tyre, backend keys:
+    chunk_size = 25                   #  the benchmark's car; progress and the chunk files
+                                      #  advance a chunk at a time
+    [settings]
+    N = 150                           # intervals (a multiple of 3), default 150
+    start = "cold"                    # cold (every case independent) | neighbour (from the
+                                      #  nearest solved case of the same chunk; local minima)
+    [[parameter]]
+    name = "friction_coefficient"     # friction_coefficient (mu), stiffness_factor (B, 1/rad),
+    low = 0.8                         #  shape_factor (C), curvature_factor (E),
+    high = 1.2                        #  load_sensitivity (q), rear_friction_ratio (mu_r/mu_f):
+    count = 9                         #  values in their own units, not factors
+
+Metrics: ``manoeuvre_time_s``, ``objective_s``, ``solver_iteration_count``, ``solve_time_s``,
+``neighbour_start`` (1 when warm-started), ``minimum_speed_m_s``, ``exit_speed_m_s``,
+``max_constraint_violation_ratio``; a solve that does not succeed is a failed case whose reason
+names the solver status.
 
 Shipped specs (scenarios/data/*.toml) are found by name: ``python -m scenarios sweep
 cornering_stiffness_map`` (:func:`shipped_specs` lists them); any other argument is a file path,
@@ -56,6 +86,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -68,15 +99,17 @@ from scenarios.validation import load_vehicle as load_parameters, one_line
 
 __all__ = ["SweepSpec", "SweepParameter", "StepSteerSettings", "SteadyStateSettings",
            "load_spec", "parse_spec", "shipped_specs", "spec_path", "SHIPPED_SPECS", "load_parameters", "one_line", "registered_scenarios",
-           "BATCH_SCENARIOS", "DESIGNS", "MODELS", "SETTINGS_CLASSES"]
+           "BATCH_SCENARIOS", "OCP_SCENARIOS", "DESIGNS", "MODELS", "SETTINGS_CLASSES"]
 
 DESIGNS = ("grid", "latin_hypercube")
 SHIPPED_SPECS = Path(__file__).resolve().parents[2] / "data"   # scenarios/data
 MODELS = ("single_track", "two_track")
 BATCH_SCENARIOS = ("step_steer", "steady_state")   # evaluated a batch at a time (sweep.cases)
+OCP_SCENARIOS = {"vd_ocp_1": "scenarios.ocp.studies:sweep_cases"}   # optimal control: NLP
+_OCP_UNUSED_KEYS = ("model", "vehicle", "front_tyre", "rear_tyre", "backend")  # parameters
 
 _SWEEP_KEYS = {"name", "scenario", "model", "vehicle", "front_tyre", "rear_tyre", "design",
-               "samples", "seed", "chunk_size"}
+               "samples", "seed", "chunk_size", "backend"}
 _PARAMETER_KEYS = {"name", "values", "low", "high", "count", "scale"}
 
 
@@ -165,6 +198,7 @@ class SweepSpec:
     settings: dict
     parameters: tuple[SweepParameter, ...]
     source: str = "<dict>"
+    backend: str = "auto"      # vehicle.simulate_batch's backend for the batch scenarios
 
     @property
     def n_cases(self) -> int:
@@ -173,9 +207,11 @@ class SweepSpec:
         return self.samples
 
     def digest(self) -> str:
-        """SHA-256 of everything that determines the table (not the source path)."""
+        """SHA-256 of everything that determines the table (not the source path, nor the
+        backend: numpy and compiled agree to rounding, so either may resume the other's run)."""
         data = dataclasses.asdict(self)
         data.pop("source")
+        data.pop("backend")
         text = json.dumps(data, sort_keys=True, default=repr)
         return hashlib.sha256(text.encode()).hexdigest()
 
@@ -222,9 +258,22 @@ def _real(value, where, label, low=-math.inf, high=math.inf, unit=""):
     return float(value)
 
 
+def _backend(sweep: dict, where: str) -> str:
+    """sweep.backend: one of vehicle.simulate.BATCH_BACKENDS (default "auto")."""
+    from vehicle.simulate import BATCH_BACKENDS
+    value = sweep.get("backend", "auto")
+    if value not in BATCH_BACKENDS:
+        _fail(where, f"sweep.backend = {value!r}; expected one of {'|'.join(BATCH_BACKENDS)}")
+    return value
+
+
 def _check_parameter_name(name: str, scenario: str, where: str, label: str):
     """The form of a parameter name; a tyre quantity is checked against the spec's tyres
     themselves (:func:`_check_tyre_quantities`), a vehicle field against VehicleParameters."""
+    if scenario in OCP_SCENARIOS:
+        from scenarios.ocp import studies
+        studies.sweep_spec_parameter(name, where, label)
+        return
     target, _, quantity = name.partition(".")
     custom = ":" in scenario
     if target in TYRE_TARGETS and quantity:
@@ -319,6 +368,9 @@ def _parse_parameter(entry, index: int, spec_design: str, scenario: str, where: 
 def _parse_settings(scenario: str, table, where: str) -> dict:
     if not isinstance(table, dict):
         _fail(where, "settings must be a table ([settings])")
+    if scenario in OCP_SCENARIOS:
+        from scenarios.ocp import studies
+        return studies.sweep_spec_settings(table, where)
     cls = SETTINGS_CLASSES.get(scenario)
     if cls is None and scenario in registered_scenarios():  # checked by the scenario's own parameters
         from scenarios import registry
@@ -361,10 +413,18 @@ def parse_spec(data: dict, where: str = "<dict>", base: Path | None = None) -> S
         _fail(where, "sweep must be a table ([sweep])")
     _check_keys(sweep, _SWEEP_KEYS, where, "sweep.")
     scenario = _string(sweep, "scenario", where, "sweep.")
-    if ":" not in scenario and scenario not in BATCH_SCENARIOS and scenario not in registered_scenarios():
+    if ":" not in scenario and scenario not in BATCH_SCENARIOS and scenario not in \
+            OCP_SCENARIOS and scenario not in registered_scenarios():
         _fail(where, f"sweep.scenario = {scenario!r} must be one of "
                      f"{'|'.join(BATCH_SCENARIOS)} (batch), a registered scenario "
-                     f"({'|'.join(registered_scenarios())}) or \"package.module:function\"")
+                     f"({'|'.join(registered_scenarios())}), {'|'.join(OCP_SCENARIOS)} "
+                     f"(optimal control) or \"package.module:function\"")
+    if scenario in OCP_SCENARIOS:
+        for key in _OCP_UNUSED_KEYS:
+            if key in sweep:
+                _fail(where, f"sweep.{key} does not apply to scenario {scenario} (it solves the "
+                             f"benchmark's own car and tyres; sweep their quantities with "
+                             f"[[parameter]])")
     design_name = _string(sweep, "design", where, "sweep.", "grid", DESIGNS)
     parameters_raw = data.get("parameter", [])
     if not isinstance(parameters_raw, list) or not parameters_raw:
@@ -402,6 +462,7 @@ def parse_spec(data: dict, where: str = "<dict>", base: Path | None = None) -> S
         samples=samples,
         seed=_integer(sweep, "seed", where, "sweep.", 0, 0, 2**63 - 1),
         chunk_size=_integer(sweep, "chunk_size", where, "sweep.", 256, 1, 10**7),
+        backend=_backend(sweep, where),
         settings=_parse_settings(scenario, data.get("settings", {}), where),
         parameters=parameters,
         source=where,
@@ -433,7 +494,7 @@ def spec_path(path_or_name) -> Path:
                         f"shipped spec of that name; shipped: {', '.join(shipped_specs())}")
 
 
-def load_spec(path) -> SweepSpec:
+def load_spec(path: str | os.PathLike[str]) -> SweepSpec:
     """Read and validate a spec file (TOML), or a shipped spec by name (:func:`spec_path`)."""
     from scenarios.validation import text_file
     path = spec_path(path)

@@ -16,17 +16,24 @@ import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
 from scenarios.errors import ScenarioError
 
+if TYPE_CHECKING:
+    import pandas
+    import xarray
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
 __all__ = ["SweepTable", "read_table", "write_table", "atomic_write", "chunk_path", "write_chunk",
            "read_chunk", "assemble"]
 
 
-def atomic_write(path: Path, write: Callable[[Any], None], mode: str = "wb"):
+def atomic_write(path: Path, write: Callable[[Any], None], mode: str = "wb") -> None:
     """Write path through a temporary file renamed into place; the file gets the mode open()
     would give it (0o666 less the umask), not mkstemp's 0600."""
     from scenarios.registry import file_mode
@@ -51,7 +58,7 @@ def chunk_path(out: Path, index: int) -> Path:
     return out / "chunks" / f"chunk_{index:05d}.npz"
 
 
-def write_chunk(out: Path, index: int, columns: dict):
+def write_chunk(out: Path, index: int, columns: dict) -> None:
     atomic_write(chunk_path(out, index), lambda h: np.savez(h, **columns))
 
 
@@ -77,7 +84,7 @@ class SweepTable:
     def failed(self) -> np.ndarray:
         return self.columns["status"] == "failed"
 
-    def to_pandas(self):
+    def to_pandas(self) -> pandas.DataFrame:
         """The table as a pandas DataFrame: one row per case (``case``, the swept inputs, the
         metrics with units in their names, ``status``, ``reason``); needs pandas
         (``pip install 'magic-formula-vd[pandas]'``)."""
@@ -85,7 +92,7 @@ class SweepTable:
         pd = require("pandas", "SweepTable.to_pandas() needs pandas")
         return pd.DataFrame({name: np.asarray(values) for name, values in self.columns.items()})
 
-    def to_xarray(self):
+    def to_xarray(self) -> xarray.Dataset:
         """The table as an xarray Dataset. A full grid (every combination of the swept levels
         once) has one dimension per swept input, so ``ds["understeer_gradient_deg_per_g"]`` is
         the map; any other design has the dimension ``case`` with the inputs as coordinates.
@@ -101,7 +108,8 @@ class SweepTable:
         dataset = frame.set_index("case").to_xarray()
         return dataset.set_coords(inputs)
 
-    def plot(self, ax=None, metrics=None, title: str | None = None):
+    def plot(self, ax: Axes | None = None, metrics: Sequence[str] | None = None,
+             title: str | None = None) -> Figure:
         """The standard figure of the table (:func:`scenarios.studies.sweep.plots.plot`); with
         ``ax`` the first metric is drawn into that Axes. Returns the figure."""
         from scenarios.studies.sweep.plots import plot
@@ -139,7 +147,7 @@ def assemble(cases: dict, parts: list[dict]) -> SweepTable:
     return SweepTable(columns, tuple(cases), tuple(metric_names))
 
 
-def read_table(out_dir) -> SweepTable:
+def read_table(out_dir: str | os.PathLike[str]) -> SweepTable:
     """The table a finished sweep wrote into out_dir (from table.npz)."""
     out = Path(out_dir)
     path = out / "table.npz"
@@ -156,7 +164,7 @@ def read_table(out_dir) -> SweepTable:
     return SweepTable(columns, inputs, metrics, path)
 
 
-def write_table(out: Path, table: SweepTable):
+def write_table(out: Path, table: SweepTable) -> None:
     """out/table.csv and out/table.npz (each by atomic rename); table.path becomes the CSV."""
     atomic_write(out / "table.csv", lambda h: h.write(table.csv_text()), "w")
     atomic_write(out / "table.npz", lambda h: np.savez(h, **table.columns))
