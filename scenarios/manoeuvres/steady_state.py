@@ -278,7 +278,8 @@ def steady_state_cornering(setup, p):
              f"steering-wheel angle gradient {ratio * understeer:.1f} deg/g, a_y,max = "
              f"{metrics['max_lateral_acceleration_m_s2']:.2f} m/s²")
     figure = plots.handling_diagram(radius.columns, speed.columns, ramp_columns, title, p.radius_m,
-                                    p.speed_m_s, wheelbase, gravity, budgets=budgets,
+                                    p.speed_m_s, wheelbase, gravity,
+                                    gradient_fit=p.linear_range_m_s2, budgets=budgets,
                                     budget_total=totals)
     return ScenarioResult(metrics, columns, figure,
                           inputs={"limit_constant_radius": radius.limit_reason,

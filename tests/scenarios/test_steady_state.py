@@ -331,3 +331,22 @@ def test_constant_radius_and_constant_speed_gradients_have_distinct_names():
     assert metrics["constant_speed_steering_wheel_angle_gradient_deg_per_g"] == pytest.approx(
         ratio * (metrics["constant_speed_understeer_gradient_deg_per_g"]
                  + L / 22.22 ** 2 * DEG * vehicle.GRAVITY_M_S2), rel=2e-5)   # cos(beta)
+
+
+def test_the_handling_diagram_draws_the_linear_range_fit_with_the_reported_gradient():
+    """The steer panel carries the straight line fitted over the linear range; its slope (deg per
+    m/s^2 times g) is the understeer gradient the scenario reports."""
+    import matplotlib.pyplot as plt
+    document, result = scenarios.run("steady_state_cornering", scenarios.Setup(),
+                                     {"ramp_check": False, "model": "single_track"})
+    try:
+        lines = [line for line in result.figure.axes[0].get_lines()
+                 if line.get_label().startswith("linear fit")]
+        assert len(lines) == 1
+        x, y = (np.asarray(v, dtype=float) for v in lines[0].get_data())
+        slope = (y[-1] - y[0]) / (x[-1] - x[0])
+        assert slope * vehicle.GRAVITY_M_S2 == pytest.approx(
+            document["metrics"]["understeer_gradient_deg_per_g"], rel=1e-6)
+        assert "K = " in lines[0].get_label()
+    finally:
+        plt.close(result.figure)
