@@ -115,6 +115,9 @@ def ramp_simulation(m, solver, speed_m_s, steer_end_rad, rate_rad_s, settle_s=1.
     return result
 
 
+BUDGET_TYRE_VARIANT = "cornering_stiffness=0.85"   # the gallery's tyre variant of the budget
+
+
 def variant_model(m, params, p):
     """The same model with both axles' tyres varied by p.budget_tyre_variant (quantity=factor,
     ...; tyre.Tyre.variant)."""
@@ -164,7 +167,7 @@ def smallest_radius_check(setup, p):
               Parameter("ramp_check", True, "-", "cross-check with a slow steer-ramp simulation"),
               Parameter("ramp_rate_deg_s", 0.1, "deg/s",
                         "steer rate of the ramp (steering-wheel angle / ratio)", 0.01, 5.0),
-              Parameter("budget_tyre_variant", "cornering_stiffness=0.85", "-",
+              Parameter("budget_tyre_variant", BUDGET_TYRE_VARIANT, "-",
                         "tyre variant (quantity=factor,... of tyre.Tyre.variant, both axles) "
                         "whose understeer budget is shown beside the car's; none: no variant"),
               MODEL, COMBINED_SLIP, CHASSIS, ROLL), check=smallest_radius_check)
@@ -222,8 +225,18 @@ def steady_state_cornering(setup, p):
     metrics.update(budget)
     metrics["linear_understeer_gradient_deg_per_g"] = total
     budgets, totals = {f"{params.name} ({m.name})": terms}, {f"{params.name} ({m.name})": total}
+    notes = []
+    variant = None
     if p.budget_tyre_variant.strip().lower() not in ("", "none"):
-        variant = variant_model(m, params, p)
+        try:
+            variant = variant_model(m, params, p)
+        except ScenarioError as error:
+            if p.budget_tyre_variant != BUDGET_TYRE_VARIANT:
+                raise                   # asked for: refused in one line
+            # the default variant on a tyre it does not suit (e.g. one varied already): the
+            # car's own budget stands, the variant's is left out with the reason
+            notes.append(f"no tyre-variant budget: {error}")
+    if variant is not None:
         budget, terms, total, _ = budget_metrics(variant, p.speed_m_s, "tyre_variant.")
         metrics.update(budget)
         metrics["tyre_variant.linear_understeer_gradient_deg_per_g"] = total
@@ -283,4 +296,4 @@ def steady_state_cornering(setup, p):
                                     budget_total=totals)
     return ScenarioResult(metrics, columns, figure,
                           inputs={"limit_constant_radius": radius.limit_reason,
-                                  "limit_constant_speed": speed.limit_reason})
+                                  "limit_constant_speed": speed.limit_reason}, notes=notes)

@@ -350,3 +350,22 @@ def test_the_handling_diagram_draws_the_linear_range_fit_with_the_reported_gradi
         assert "K = " in lines[0].get_label()
     finally:
         plt.close(result.figure)
+
+
+def test_the_default_budget_variant_is_left_out_with_a_note_where_it_is_no_tyre():
+    """A tyre with 3.5 x the paper's peak runs the ISO 4138 branches; the default budget variant
+    (cornering stiffness x 0.85) on top of it would put the side-force peak beyond 90 deg, so it
+    is left out with the reason, while asking for that variant explicitly is refused."""
+    import matplotlib.pyplot as plt
+    setup = scenarios.Setup(tyre="bakker1987@peak=3.5")
+    settings = {"ramp_check": False, "model": "single_track"}
+    document, result = scenarios.run("steady_state_cornering", setup, settings)
+    plt.close(result.figure)
+    metrics = document["metrics"]
+    assert metrics["understeer_gradient_deg_per_g"] > 0
+    assert not any(key.startswith("tyre_variant.") for key in metrics)
+    assert any(n.startswith("no tyre-variant budget:") and "90 deg" in n
+               for n in document["notes"])
+    with pytest.raises(scenarios.ScenarioError, match="budget_tyre_variant"):
+        scenarios.run("steady_state_cornering", setup,
+                      dict(settings, budget_tyre_variant="cornering_stiffness=0.8"))
