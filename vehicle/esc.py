@@ -101,7 +101,7 @@ def understeer_gradient(vehicle_params) -> float:
     from vehicle import understeer_budget
     p = vehicle_params
     budget = understeer_budget.linear_understeer_budget(p, p.chassis, steering=p.steering)
-    return float(budget.understeer_gradient_deg_per_g) * math.pi / 180.0 / p.gravity_m_s2
+    return float(budget.understeer_gradient_s2_per_m)
 
 
 def esc_parameters(vehicle_params, **changes) -> EscParameters:

@@ -673,6 +673,31 @@ def check_roll_model(roll, params):
     return roll
 
 
+def _check_compliance_loop(params, margins) -> None:
+    """VehicleError unless the compliance steer's loop is stable at straight running: each
+    wheel's steer under its own side force and aligning torque (and, at the front, the steering
+    wind-up) must steer it less than one for one, i.e. 1 - slope > 0 at the rear and the front
+    block's leading minors > 0. Beyond that the compliance would feed its own force (a loop gain
+    of 1 is a singular steady state, above 1 a sign-flipped one). Symbolic coefficients are not
+    checked."""
+    if any(_backend.is_symbolic(m) for m in margins):
+        return
+    a11, a22, det, rear_left, rear_right = (float(np.min(np.asarray(m))) for m in margins)
+    for axle, ok, margin in (("front", a11 > 0 and a22 > 0 and det > 0, min(a11, a22, det)),
+                             ("rear", min(rear_left, rear_right) > 0,
+                              min(rear_left, rear_right))):
+        if not ok:
+            c = getattr(params.chassis, axle)
+            raise VehicleError(
+                f"the {axle} axle's compliance steer feeds its own force (loop margin "
+                f"{margin:.3g} <= 0, with lateral_force_compliance_steer_deg_per_kn = "
+                f"{c.lateral_force_compliance_steer_deg_per_kn:g} deg/kN and "
+                f"aligning_torque_compliance_steer_deg_per_n_m = "
+                f"{c.aligning_torque_compliance_steer_deg_per_n_m:g} deg/(N m) on tyres of "
+                f"this cornering stiffness); expected a compliance that steers each wheel by "
+                f"less than its own slip")
+
+
 class CornerChassis:
     """The chassis at a model's four wheels fl, fr, rl, rr (vehicle.suspension,
     vehicle.steering): each wheel's camber from the roll angle, and its steer correction
@@ -750,6 +775,7 @@ class CornerChassis:
         a11, a12 = 1.0 - slope[0] - g[0], -g[1]
         a21, a22 = -g[0], 1.0 - slope[1] - g[1]
         det = a11 * a22 - a12 * a21
+        _check_compliance_loop(params, (a11, a22, det, 1.0 - slope[2], 1.0 - slope[3]))
         self._front_inverse = (a22 / det, -a12 / det, -a21 / det, a11 / det)
         self._rear_inverse = (1.0 / (1.0 - slope[2]), 1.0 / (1.0 - slope[3]))
         # d(side force)/d(roll) of each wheel, directly (roll camber) and through the steer

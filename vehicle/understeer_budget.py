@@ -104,9 +104,14 @@ class UndersteerBudget:
         return self.steering_ratio * self.understeer_gradient_deg_per_g
 
     @property
+    def understeer_gradient_s2_per_m(self):
+        """K [rad per m/s^2 = s^2/m] on the steering-wheel basis: the sum in SI units."""
+        return self.understeer_gradient_deg_per_g / DEG_PER_G
+
+    @property
     def characteristic_speed_m_s(self):
         """sqrt(L / K) [m/s] (K in rad per m/s^2); NaN where K <= 0 (numeric values only)."""
-        k = np.asarray(self.understeer_gradient_deg_per_g, dtype=float) / DEG_PER_G
+        k = np.asarray(self.understeer_gradient_s2_per_m, dtype=float)
         with np.errstate(invalid="ignore", divide="ignore"):
             v = np.where(k > 0.0, np.sqrt(self.wheelbase_m / np.where(k > 0.0, k, 1.0)), np.nan)
         return float(v) if v.ndim == 0 else v

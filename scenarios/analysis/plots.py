@@ -31,8 +31,9 @@ def finish(fig):
 def handling_diagram(radius, speed, ramp, title, radius_m, speed_m_s, wheelbase_m, gravity,
                      gradient_fit=None, budgets=None, budget_total=None):
     """radius, speed: dicts of arrays from the steady-state solver; ramp: dict or None;
-    gradient_fit: the upper end [m/s²] of the linear range, where the constant-radius steer is
-    fitted by a straight line (drawn over the panel, its slope the understeer gradient), or None;
+    gradient_fit: (upper end of the linear range [m/s²], the reported understeer gradient
+    [deg/g]) to draw the linear-range line of that slope through the constant-radius points of
+    the range, or None;
     budgets: {label: {term: deg/g}} (the understeer budgets, a third column of the figure,
     :func:`understeer_budget_bars`) or None; budget_total: {label: K [deg/g]}."""
     if budgets:
@@ -64,14 +65,16 @@ def handling_diagram(radius, speed, ramp, title, radius_m, speed_m_s, wheelbase_
         ax.plot(ramp["lateral_acceleration_m_s2"], ramp["steer_angle_rad"] * DEG, "k--", lw=1,
                 label="slow steer ramp simulation (0.1 deg/s)")
     if gradient_fit is not None:
-        inside = (ay_r > 0.0) & (ay_r <= gradient_fit)
-        if np.count_nonzero(inside) >= 2:
-            slope, offset = np.polyfit(ay_r[inside], radius["steer_angle_rad"][inside] * DEG, 1)
-            span = np.array([0.0, min(2.5 * gradient_fit, float(np.max(ay_r)))])
+        top, gradient = gradient_fit
+        inside = (ay_r >= 0.0) & (ay_r <= top)
+        if np.any(inside):
+            slope = gradient / gravity                       # deg per m/s^2
+            offset = float(np.mean(radius["steer_angle_rad"][inside] * DEG
+                                   - slope * ay_r[inside]))
+            span = np.array([0.0, min(2.5 * top, float(np.max(ay_r)))])
             ax.plot(span, offset + slope * span, color="0.25", lw=1.2, ls="-.",
-                    label=f"linear fit over 0-{gradient_fit:g} m/s²: K = "
-                          f"{slope * gravity:.2f} deg/g")
-            ax.axvspan(0.0, gradient_fit, color="0.85", alpha=0.5, lw=0)
+                    label=f"linear range 0-{top:g} m/s²: K = {gradient:.2f} deg/g")
+            ax.axvspan(0.0, top, color="0.85", alpha=0.5, lw=0)
     ax.set_xlabel("lateral acceleration a_y [m/s²]")
     ax.set_ylabel("steering-wheel angle / overall ratio [deg]")
     ax.set_title("Steer angle (road-wheel basis)")

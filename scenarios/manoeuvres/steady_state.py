@@ -120,21 +120,12 @@ BUDGET_TYRE_VARIANT = "cornering_stiffness=0.85"   # the gallery's tyre variant 
 
 def variant_model(m, params, p):
     """The same model with both axles' tyres varied by p.budget_tyre_variant (quantity=factor,
-    ...; tyre.Tyre.variant)."""
+    ...; the variant syntax of the command line, scenarios.validation.tyre_variant)."""
+    from scenarios import validation
     spec = p.budget_tyre_variant.strip()
-    factors = {}
     try:
-        for item in spec.split(","):
-            key, eq, number = item.partition("=")
-            factor = float(number)
-            if not eq or not math.isfinite(factor) or factor <= 0.0:
-                raise ValueError
-            factors[key.strip()] = factor
-    except ValueError:
-        raise ScenarioError(f"parameter budget_tyre_variant = {spec!r} is invalid; expected "
-                            f"quantity=factor,... with positive factors (e.g. "
-                            f"cornering_stiffness=0.85) or none") from None
-    try:
+        base = params.tyre_front.name.partition("@")[0]     # the tyre may be a variant
+        _, factors = validation.tyre_variant(f"{base}@{spec}", params.tyre_front)
         varied = params.with_tyres(
             front=params.tyre_front.variant(name=f"{params.tyre_front.name}@{spec}", **factors),
             rear=params.tyre_rear.variant(name=f"{params.tyre_rear.name}@{spec}", **factors))
@@ -292,7 +283,8 @@ def steady_state_cornering(setup, p):
              f"{metrics['max_lateral_acceleration_m_s2']:.2f} m/s²")
     figure = plots.handling_diagram(radius.columns, speed.columns, ramp_columns, title, p.radius_m,
                                     p.speed_m_s, wheelbase, gravity,
-                                    gradient_fit=p.linear_range_m_s2, budgets=budgets,
+                                    gradient_fit=(p.linear_range_m_s2, understeer),
+                                    budgets=budgets,
                                     budget_total=totals)
     return ScenarioResult(metrics, columns, figure,
                           inputs={"limit_constant_radius": radius.limit_reason,

@@ -22,7 +22,6 @@ solver status, iterations, timings, the worst constraint violation and its name)
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any

@@ -223,7 +223,7 @@ def closed_form_understeer_gradient(p, factors=None) -> float:
     pv = with_factors(p, factors)
     budget = ub.linear_understeer_budget(pv, pv.chassis, *sus.axle_tyre_stiffnesses(pv),
                                          steering=pv.steering, aligning_torque=False)
-    return float(budget.understeer_gradient_deg_per_g) * math.pi / 180.0 / pv.gravity_m_s2
+    return float(budget.understeer_gradient_s2_per_m)
 
 
 def closed_form_critical_speed_of(p, factors=None) -> float:
@@ -280,11 +280,11 @@ def linear_analysis_scenario(setup, parameters):
         p = p.rigid()
     r = _analyse(p, parameters)
     fig = _figure(r, p, parameters)
-    at = int(np.argmin(np.abs(r.speeds - 80 / 3.6)))
+    at = np.flatnonzero(np.isclose(r.speeds, 80 / 3.6))   # in the grid unless max_speed < it
     metrics = {
-        "natural_frequency_at_80_km_h_hz": float(r.nominal.natural_frequency_rad_s[at]
-                                                 / (2 * np.pi)),
-        "damping_ratio_at_80_km_h": float(r.nominal.damping_ratio[at]),
+        "natural_frequency_at_80_km_h_hz": (float(r.nominal.natural_frequency_rad_s[at[0]]
+                                                  / (2 * np.pi)) if at.size else None),
+        "damping_ratio_at_80_km_h": float(r.nominal.damping_ratio[at[0]]) if at.size else None,
         "critical_speed_m_s": _finite(r.v_shipped),
         "oversteer_variant_rear_cornering_stiffness_factor":
             r.factors["rear.cornering_stiffness"],

@@ -117,11 +117,14 @@ def test_scenario_reports_the_shipped_car_and_the_variant_separately():
     plt.close(result.figure)
     metrics = document["metrics"]
     assert metrics["critical_speed_m_s"] is None
+    # 80 km/h lies above max_speed_m_s = 20: no mode metrics there (not those of 20 m/s)
+    assert metrics["natural_frequency_at_80_km_h_hz"] is None
+    assert metrics["damping_ratio_at_80_km_h"] is None
     assert metrics["oversteer_variant_rear_cornering_stiffness_factor"] == 0.6
     p = scenarios.Setup().parameters().rigid()
-    closed = la.closed_form_critical_speed_of(p, OVERSTEER)   # K from the budget's closed form
-    assert metrics["oversteer_variant_critical_speed_closed_form_m_s"] == pytest.approx(
-        closed, rel=1e-12)
+    # the closed form (K of the budget) against the linearised linear single-track, an
+    # independent method (eigenvalues crossing zero, Brent)
+    closed = metrics["oversteer_variant_critical_speed_closed_form_m_s"]
     assert metrics["oversteer_variant_critical_speed_linear_single_track_m_s"] == pytest.approx(
         closed, rel=1e-6)
     # the rigid car's tyres alone oversteer by the textbook K = m (b C_r - a C_f)/(L C_f C_r)

@@ -81,6 +81,7 @@ def test_models_are_remembered_only_inside_a_run():
 def test_a_run_with_several_models_lists_them(name):
     document, _ = scenarios.run(name, scenarios.Setup(), {"ramp_check": False,
                                                           "model": "single_track"})
-    models = document.get("models", [document["model"]])
-    assert document["model"] == models[0]
+    models = document["models"]        # the car and the budget's tyre variant
+    assert len(models) == 2 and document["model"] == models[0]
+    assert "@cornering_stiffness=0.85" in models[1]
     assert all(line.startswith("midsize_sedan, single_track") for line in models)

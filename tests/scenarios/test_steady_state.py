@@ -150,7 +150,8 @@ def test_the_understeer_budget_sums_to_the_linear_gradient_and_shows_a_tyre_vari
     assert 2.0 < metrics["understeer_gradient_deg_per_g"] < 4.5
     assert 18.0 < metrics["characteristic_speed_m_s"] < 28.0
     assert metrics["steering_wheel_angle_gradient_deg_per_g"] == pytest.approx(
-        15.0 * metrics["understeer_gradient_deg_per_g"], rel=1e-12)
+        vehicle.load("midsize_sedan").steering.ratio * metrics["understeer_gradient_deg_per_g"],
+        rel=1e-12)
     assert 4.0 < metrics["roll_gradient_deg_per_g"] < 5.0
     # a softer tyre: more tyre compliance, the same roll steer (a chassis property)
     variant = {k[len("tyre_variant."):]: v for k, v in metrics.items()
@@ -211,7 +212,7 @@ def test_roll_dynamic_step_steer_settles_at_the_quasi_static_gain():
     assert dynamic["roll_angle_steady_state_deg"] == pytest.approx(
         quasi["roll_angle_steady_state_deg"], rel=2e-3)
     assert quasi["yaw_rate_gain_per_steering_wheel_angle_1_per_s"] == pytest.approx(
-        quasi["yaw_rate_gain_1_per_s"] / 15.0, rel=1e-12)
+        quasi["yaw_rate_gain_1_per_s"] / vehicle.load("midsize_sedan").steering.ratio, rel=1e-12)
     assert quasi["road_wheel_angle_steady_state_deg"] < quasi["steer_angle_deg"]
     with pytest.raises(scenarios.ScenarioError, match="chassis=compliant"):
         run("step_steer", {**settings, "roll": "dynamic", "chassis": "rigid"})
@@ -334,20 +335,25 @@ def test_constant_radius_and_constant_speed_gradients_have_distinct_names():
 
 
 def test_the_handling_diagram_draws_the_linear_range_fit_with_the_reported_gradient():
-    """The steer panel carries the straight line fitted over the linear range; its slope (deg per
-    m/s^2 times g) is the understeer gradient the scenario reports."""
+    """The steer panel carries the straight line of the reported understeer gradient over the
+    linear range, and it lies on the constant-radius branch there (within 0.02 deg at 1 m/s^2,
+    the curve's own departure from a line)."""
     import matplotlib.pyplot as plt
     document, result = scenarios.run("steady_state_cornering", scenarios.Setup(),
                                      {"ramp_check": False, "model": "single_track"})
     try:
         lines = [line for line in result.figure.axes[0].get_lines()
-                 if line.get_label().startswith("linear fit")]
+                 if line.get_label().startswith("linear range")]
         assert len(lines) == 1
         x, y = (np.asarray(v, dtype=float) for v in lines[0].get_data())
         slope = (y[-1] - y[0]) / (x[-1] - x[0])
         assert slope * vehicle.GRAVITY_M_S2 == pytest.approx(
             document["metrics"]["understeer_gradient_deg_per_g"], rel=1e-6)
         assert "K = " in lines[0].get_label()
+        branch = result.figure.axes[0].get_lines()[0]          # constant radius, speed rising
+        bx, by = (np.asarray(v, dtype=float) for v in branch.get_data())
+        assert "constant radius" in branch.get_label()
+        assert np.interp(1.0, x, y) == pytest.approx(np.interp(1.0, bx, by), abs=0.02)
     finally:
         plt.close(result.figure)
 

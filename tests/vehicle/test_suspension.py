@@ -719,3 +719,16 @@ def test_tyre_linearisation_on_symbolic_and_batch_tyres(sedan):
                                 sedan.static_camber_rear_rad)
     k = ub.linear_understeer_budget(sedan, sus.rigid(0.6), stiff, rear)
     assert np.all(np.diff(k.understeer_gradient_deg_per_g) < 0.0)   # stiffer front: less K
+
+
+@pytest.mark.parametrize("kind", ["single_track", "two_track"])
+def test_a_compliance_that_feeds_its_own_force_is_refused_in_one_line(kind):
+    """1 deg/kN of rear lateral-force compliance steer on the sedan's rear tyres steers each
+    wheel by more than its own slip (loop gain 2 c C > 1): no steady state has a meaning, so the
+    model refuses it; 0.2 deg/kN is an ordinary car."""
+    p = vehicle.load("midsize_sedan")
+    stiff = p.replace(**{"chassis.rear.lateral_force_compliance_steer_deg_per_kn": 0.2})
+    getattr(vehicle, kind)(stiff)
+    loose = p.replace(**{"chassis.rear.lateral_force_compliance_steer_deg_per_kn": 1.0})
+    with pytest.raises(vehicle.VehicleError, match="rear axle's compliance steer feeds"):
+        getattr(vehicle, kind)(loose)
