@@ -147,10 +147,8 @@ class SingleTrack(Model):
         L, h = p.wheelbase_m, p.cg_height_m
         lon = 0.5 * p.mass_kg * h / L
         self.transfer_x = (-lon, -lon, lon, lon)
-        if roll == "dynamic":
-            a, b = p.cg_to_front_axle_m, p.cg_to_rear_axle_m
-            lat_f = p.mass_kg * p.roll_centre_height_front_m * b / L / p.track_front_m
-            lat_r = p.mass_kg * p.roll_centre_height_rear_m * a / L / p.track_rear_m
+        if roll == "dynamic":   # the roll-centre part; the elastic part follows the roll states
+            lat_f, lat_r = sus.lateral_load_transfer_n(p, p.chassis, 1.0, 0.0)
         else:
             lat_f, lat_r = sus.lateral_load_transfer_coefficients_n_per_m_s2(p, p.chassis)
         if not self.lateral_load_transfer:

@@ -149,8 +149,7 @@ class TwoTrack(Model):
         if roll == "dynamic":
             # the roll-centre part follows a_y; the elastic part, share_j (K phi + c phi')/t_j,
             # follows the roll states (vehicle.suspension.lateral_load_transfer_n)
-            lat_f, lat_r = (m * p.roll_centre_height_front_m * b / L / p.track_front_m,
-                            m * p.roll_centre_height_rear_m * a / L / p.track_rear_m)
+            lat_f, lat_r = sus.lateral_load_transfer_n(p, p.chassis, 1.0, 0.0)
         else:
             lat_f, lat_r = sus.lateral_load_transfer_coefficients_n_per_m_s2(p, p.chassis)
         # dFz_i = A_xi a_x + A_yi a_y  [N per m/s^2]; a_y > 0 (left turn) loads the right wheels

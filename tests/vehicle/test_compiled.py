@@ -186,3 +186,13 @@ def test_models_of_one_structure_share_their_step_and_keep_their_own_cases(sedan
     keys = {compiled.codegen.structure_key(m) for m in
             (first, second, other, chunk(np.linspace(0.8, 1.2, 3), load_transfer=False))}
     assert len(keys) == 3
+
+
+def test_a_bad_thread_count_is_one_line(monkeypatch):
+    from vehicle.compiled import THREADS_ENV, default_threads
+    for value in ("abc", "0", "-2"):
+        monkeypatch.setenv(THREADS_ENV, value)
+        with pytest.raises(vehicle.VehicleError, match=THREADS_ENV):
+            default_threads()
+    monkeypatch.setenv(THREADS_ENV, "3")
+    assert default_threads() == 3

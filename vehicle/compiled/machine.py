@@ -59,14 +59,28 @@ def cache_directory() -> str:
     return path
 
 
-def default_threads() -> int:
-    value = os.environ.get(THREADS_ENV)
-    if value:
-        return max(int(value), 1)
+def available_cpus() -> int:
+    """The CPUs this process may run on (its affinity mask where the platform has one)."""
     try:
         return max(len(os.sched_getaffinity(0)), 1)
     except AttributeError:   # pragma: no cover - not Linux
         return max(os.cpu_count() or 1, 1)
+
+
+def default_threads() -> int:
+    """Threads of the compiled path: ``$VEHICLE_COMPILED_THREADS`` when set (a positive whole
+    number, else VehicleError naming it), otherwise every available CPU."""
+    value = os.environ.get(THREADS_ENV)
+    if value:
+        try:
+            threads = int(value)
+        except ValueError:
+            threads = 0
+        if threads < 1:
+            raise VehicleError(f"{THREADS_ENV} = {value!r}; expected a whole number of threads "
+                               f">= 1 (or unset: every available CPU)")
+        return threads
+    return available_cpus()
 
 
 def machine_width(compiler: str) -> int:

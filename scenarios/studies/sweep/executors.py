@@ -28,14 +28,10 @@ def worker_threads(workers: int) -> int:
     """Cores for the compiled path (OpenMP) in each of ``workers`` local processes: the CPUs
     shared out (1 each when there are as many workers as CPUs), so that they do not
     oversubscribe the machine; ``$VEHICLE_COMPILED_THREADS`` of the caller wins when set."""
-    from vehicle.compiled import THREADS_ENV
+    from vehicle.compiled import THREADS_ENV, default_threads
     if os.environ.get(THREADS_ENV):
-        return max(int(os.environ[THREADS_ENV]), 1)
-    try:
-        cpus = len(os.sched_getaffinity(0))
-    except AttributeError:   # pragma: no cover - not Linux
-        cpus = os.cpu_count() or 1
-    return max(cpus // max(int(workers), 1), 1)
+        return default_threads()
+    return max(default_threads() // max(int(workers), 1), 1)
 
 
 def _init_worker(threads: int):
