@@ -517,7 +517,9 @@ def solve(problem: Problem | Built, options: SolverOptions = SolverOptions(),
     built = problem if isinstance(problem, Built) else build(problem, options)
     values = dict(built.problem.parameter_values)
     values.update(parameters or {})
-    theta = np.array([float(values[n]) for n in built.problem.model.parameter_names], float)
+    # unknown or missing names refused, and the values checked by the model, before the solve
+    theta = replace(built.problem, parameter_values=values).parameter_vector()
+    built.problem.model.numeric(values)
     arguments = {"x0": built.x0, "lbg": built.lbg, "ubg": built.ubg}
     solver = built.solver
     if built.condensed is not None:

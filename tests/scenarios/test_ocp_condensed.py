@@ -230,3 +230,10 @@ def test_bad_sweep_and_condensed_input_names_the_value():
     with pytest.raises(ocp.OCPError, match="parameter_values"):
         problem = vd_ocp_1.problem(intervals=6, parameters=("friction_coefficient",))
         ocp.build(ocp.Problem(**{**problem.__dict__, "parameter_values": {}}))
+
+
+def test_solve_refuses_an_unknown_parameter_name_before_solving():
+    from scenarios.ocp import studies
+    built = studies._built_for(6, ("friction_coefficient",))
+    with pytest.raises(ocp.OCPError, match="unknown \\['mu'\\]"):
+        ocp.solve(built, parameters={"mu": 1.0})
