@@ -376,35 +376,9 @@ def write(c: MF87Coefficients, path: str | Path, units: dict | None = None) -> P
 
 
 def check(c: MF87Coefficients, where: str = "coefficients") -> None:
-    """Reject a set whose formula breaks down inside its validity range (numeric sets only)."""
-    v = c.validity
-    if not (0.0 <= v.load_min_n < v.load_max_n):
-        raise TyreError(f"{where}: validity load range [{v.load_min_n}, {v.load_max_n}] N "
-                        f"is empty or negative")
-    loads = [v.load_min_n + (v.load_max_n - v.load_min_n) * i / 40 for i in range(41)]
-    loads = [max(fz, 100.0) for fz in loads]
-    for kind in CHARACTERISTICS:
-        char = getattr(c, kind)
-        if not char.C > 0:
-            raise TyreError(f"{where}: [{kind}] C = {char.C}; expected C > 0")
-        for fz in loads:
-            for gamma in (0.0, v.camber_max_rad):
-                B, C, D, E = load_laws(char, fz, gamma if kind != "brake_force" else 0.0)[:4]
-                sign = -1.0 if kind == "aligning_torque" else 1.0
-                if not (sign * D > 0 and sign * B * C * D > 0 and E < 1.0 and B > 0):
-                    raise TyreError(
-                        f"{where}: [{kind}] gives D = {D:.4g}, BCD = {B * C * D:.4g}, "
-                        f"E = {E:.4g} at Fz = {fz:.0f} N, camber {gamma / DEG:.1f} deg; expected "
-                        f"{'D < 0, BCD < 0' if sign < 0 else 'D > 0, BCD > 0'}, B > 0 and E < 1 "
-                        f"over the validity range (shrink [validity] or correct the coefficient)")
-    for kind in ("side_force", "brake_force"):
-        if not getattr(c, kind).C > 1.0:
-            raise TyreError(f"{where}: [{kind}] C = {getattr(c, kind).C}; the combined-slip model "
-                            f"needs a peak, C > 1")
-    if not c.side_force.C < 2.0:
-        raise TyreError(f"{where}: [side_force] C = {c.side_force.C}; expected 1 < C < 2 so that "
-                        f"the side force keeps its sign at large slip")
-    reason = peak_slip_reason(c, v.camber_max_rad)   # eq. (19): the peaks before lock, 90 deg
+    """Reject a set whose formula breaks down inside its validity range (numeric sets only):
+    the conditions of :func:`law_violation`, then the combined-slip parameters."""
+    reason = law_violation(c)
     if reason:
         raise TyreError(f"{where}: {reason}")
     cs = c.combined
@@ -418,6 +392,57 @@ def check(c: MF87Coefficients, where: str = "coefficients") -> None:
     if not cs.longitudinal_force_sensitivity_per_n >= 0:
         raise TyreError(f"{where}: [combined] beta = {cs.longitudinal_force_sensitivity_per_n} "
                         f"1/N; expected >= 0")
+
+
+# the grid on which the laws' conditions are checked: loads across the validity range (each at
+# least 100 N), zero and the largest camber
+LAW_CHECK_LOADS = 41
+
+
+def law_violation(c: MF87Coefficients) -> str:
+    """"" or why the set's laws break down inside its validity range: an empty load range; C <=
+    0; D, BCD without the paper's signs (< 0 for the aligning torque, > 0 otherwise), B <= 0 or
+    E >= 1 at one of LAW_CHECK_LOADS loads from the minimum to the maximum load (each at least
+    100 N) at zero and the largest camber; C <= 1 (the side and brake force: the combined model
+    needs a peak) or C >= 2 (the side force keeps its sign); the peak slips of eq. (19)
+    (:func:`peak_slip_reason`). The first failure in that order (loads, then cambers) is named.
+    Numeric sets: each coefficient a float or, for a batch of M tyres, an array (M,) (then the
+    message names the first failing point of any tyre)."""
+    import numpy as np
+    v = c.validity
+    if not (0.0 <= v.load_min_n < v.load_max_n):
+        return f"validity load range [{v.load_min_n}, {v.load_max_n}] N is empty or negative"
+    loads = v.load_min_n + (v.load_max_n - v.load_min_n) * np.arange(LAW_CHECK_LOADS) / (
+        LAW_CHECK_LOADS - 1)
+    loads = np.maximum(loads, 100.0)
+    cambers = np.array([0.0, v.camber_max_rad])
+    fz, gamma = loads[:, None, None], cambers[None, :, None]    # (load, camber, tyre)
+    for kind in CHARACTERISTICS:
+        char = getattr(c, kind)
+        if not np.all(np.asarray(char.C) > 0):
+            return f"[{kind}] C = {char.C}; expected C > 0"
+        with np.errstate(all="ignore"):
+            B, C, D, E = load_laws(char, fz, 0.0 * gamma if kind == "brake_force" else gamma,
+                                   _backend.NUMPY)[:4]
+            sign = -1.0 if kind == "aligning_torque" else 1.0
+            good = (sign * D > 0) & (sign * B * C * D > 0) & (E < 1.0) & (B > 0)
+        if not np.all(good):
+            B, C, D, E, good = np.broadcast_arrays(B, C, D, E, good)
+            at = np.unravel_index(int(np.argmin(good)), good.shape)
+            i, j = at[0], at[1]
+            return (f"[{kind}] gives D = {D[at]:.4g}, BCD = {B[at] * C[at] * D[at]:.4g}, "
+                    f"E = {E[at]:.4g} at Fz = {loads[i]:.0f} N, camber {cambers[j] / DEG:.1f} "
+                    f"deg; expected {'D < 0, BCD < 0' if sign < 0 else 'D > 0, BCD > 0'}, "
+                    f"B > 0 and E < 1 over the validity range (shrink [validity] or correct "
+                    f"the coefficient)")
+    for kind in ("side_force", "brake_force"):
+        if not np.all(np.asarray(getattr(c, kind).C) > 1.0):
+            return (f"[{kind}] C = {getattr(c, kind).C}; the combined-slip model needs a "
+                    f"peak, C > 1")
+    if not np.all(np.asarray(c.side_force.C) < 2.0):
+        return (f"[side_force] C = {c.side_force.C}; expected 1 < C < 2 so that the side force "
+                f"keeps its sign at large slip")
+    return peak_slip_reason(c, v.camber_max_rad)   # eq. (19): the peaks before lock, 90 deg
 
 
 # a nearly lifted wheel: tyre.mf87 evaluates the laws down to its floor of 1 N
@@ -457,11 +482,12 @@ def peak_slip_violation(c: MF87Coefficients, fz, gamma):
 def peak_slip_reason(c: MF87Coefficients, camber_max_rad=0.0) -> str:
     """"" or why the peak slips of eq. (19) leave the combined laws' domain somewhere from the
     lifted-wheel loads (LIFTED_WHEEL_LOADS_N) to the set's maximum load, at zero and the
-    largest camber (:func:`peak_slip_violation`; a numeric scalar set)."""
+    largest camber (:func:`peak_slip_violation`; a numeric set, its coefficients floats or
+    arrays (M,) of a batch: then the worst point of any tyre)."""
     import numpy as np
     loads = np.concatenate([LIFTED_WHEEL_LOADS_N, np.linspace(100.0, c.validity.load_max_n, 41)])
     cambers = np.array([0.0, camber_max_rad])
-    found = peak_slip_violation(c, loads[:, None], cambers[None, :])
+    found = peak_slip_violation(c, loads[:, None, None], cambers[None, :, None])
     if found is None:
         return ""
     kind, value, index = found

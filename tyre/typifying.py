@@ -376,32 +376,10 @@ _BATCH_FIELDS = ("C",) + tuple(f"a{i}" for i in range(1, 14))
 
 def _batch_passes(c: MF87Coefficients) -> bool:
     """True when every tyre of a batch passes what :func:`tyre.coefficients.check` asks of the
-    fields a batch varies (_BATCH_FIELDS), all tyres at once on arrays: C in range, the load laws'
-    D, BCD of their sign, B > 0 and E < 1 on check's load grid at zero and the largest camber,
-    and the peak slips of eq. (19) (peak_slip_violation). False: some tyre may fail (the caller
-    checks them one by one for the message)."""
-    v = c.validity
-    if not 0.0 <= v.load_min_n < v.load_max_n:
-        return False
-    loads = np.maximum(np.linspace(v.load_min_n, v.load_max_n, 41), 100.0)[:, None, None]
-    cambers = np.array([0.0, v.camber_max_rad])[None, :, None]
-    with np.errstate(all="ignore"):
-        for kind in CHARACTERISTICS:
-            char = getattr(c, kind)
-            if not np.all(np.asarray(char.C) > 0.0):
-                return False
-            B, C, D, E = _coefficients.load_laws(char, loads, 0.0 * cambers if
-                                                 kind == "brake_force" else cambers,
-                                                 _backend.NUMPY)[:4]
-            sign = -1.0 if kind == "aligning_torque" else 1.0
-            if not np.all((sign * D > 0) & (sign * B * C * D > 0) & (E < 1.0) & (B > 0)):
-                return False
-    if not (np.all(np.asarray(c.side_force.C) > 1.0) and np.all(np.asarray(c.brake_force.C) > 1.0)
-            and np.all(np.asarray(c.side_force.C) < 2.0)):
-        return False
-    lifted = np.asarray(_coefficients.LIFTED_WHEEL_LOADS_N, dtype=float)
-    peak_loads = np.concatenate([lifted, np.linspace(100.0, v.load_max_n, 41)])
-    return _coefficients.peak_slip_violation(c, peak_loads[:, None, None], cambers) is None
+    fields a batch varies (_BATCH_FIELDS), all tyres at once on arrays: the conditions of
+    :func:`tyre.coefficients.law_violation`. False: some tyre may fail (the caller checks them
+    one by one for the message)."""
+    return not _coefficients.law_violation(c)
 
 
 def _check_batch(c: MF87Coefficients, where: str) -> None:

@@ -66,7 +66,7 @@ relaxation="on")``; default "off"): :class:`WheelLags` does the above for the fo
 evaluation, W taken at each wheel's forward speed in its commanded frame. The two-track lags its
 wheels' kinematic slips (wheel spin states); the single-track, which has no wheel spin, lags the
 slip ratio that gives the commanded force (so its longitudinal force follows the command by
-sigma_kappa/V) and each tyre's slip angle. The compliance steer (vehicle.model.SteerLoop) sees
+sigma_kappa/V) and each tyre's slip angle. The compliance steer (vehicle.chassis.SteerLoop) sees
 the tyre move with a wheel's steer by W only. Every path follows from the one rhs: solve_ivp,
 the batch integrator (its jacobian estimate: -V_den/sigma on each lag's diagonal, the tyre's
 slip channel split into W on the kinematic slip and 1 - W on the lag), CasADi, the compiled C,
@@ -106,6 +106,14 @@ def slip_rates(kappa: ArrayLike, alpha: ArrayLike, kappa_lag: ArrayLike, alpha_l
     bk = bk or _backend.select(kappa, alpha, kappa_lag, alpha_lag, v_den, sigma_kappa_m,
                                sigma_alpha_m)
     rate_kappa, rate_alpha = lag_rate_constants(v_den, sigma_kappa_m, sigma_alpha_m, bk, floor_m)
+    return lag_derivatives(kappa, alpha, kappa_lag, alpha_lag, rate_kappa, rate_alpha)
+
+
+def lag_derivatives(kappa: ArrayLike, alpha: ArrayLike, kappa_lag: ArrayLike,
+                    alpha_lag: ArrayLike, rate_kappa: ArrayLike, rate_alpha: ArrayLike
+                    ) -> tuple[ArrayLike, ArrayLike]:
+    """(d kappa'/dt, d alpha'/dt) of eq. (1) with its rate constants V_den / sigma [1/s]
+    (:func:`lag_rate_constants`): (kappa - kappa') rate_kappa, (alpha - alpha') rate_alpha."""
     return (kappa - kappa_lag) * rate_kappa, (alpha - alpha_lag) * rate_alpha
 
 
@@ -142,8 +150,15 @@ def tyre_slips(kappa: ArrayLike, alpha: ArrayLike, kappa_lag: ArrayLike, alpha_l
     """(kappa_tyre, alpha_tyre) of eq. (2): the slips at which to evaluate the steady-state tyre,
     the lagged ones with the low-speed damping (``vx`` [m/s] the wheel's forward speed)."""
     bk = bk or _backend.select(kappa, alpha, kappa_lag, alpha_lag, vx)
-    w = low_speed_weight(vx, low_speed_m_s, bk)
-    return kappa_lag + w * (kappa - kappa_lag), alpha_lag + w * (alpha - alpha_lag)
+    return weighted_slips(kappa, alpha, kappa_lag, alpha_lag,
+                          low_speed_weight(vx, low_speed_m_s, bk))
+
+
+def weighted_slips(kappa: ArrayLike, alpha: ArrayLike, kappa_lag: ArrayLike,
+                   alpha_lag: ArrayLike, weight: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
+    """(kappa_tyre, alpha_tyre) of eq. (2) with the low-speed weight W given
+    (:func:`low_speed_weight`): kappa' + W (kappa - kappa'), alpha' + W (alpha - alpha')."""
+    return kappa_lag + weight * (kappa - kappa_lag), alpha_lag + weight * (alpha - alpha_lag)
 
 
 def phase_lag_rad(frequency_hz: ArrayLike, speed_m_s: ArrayLike, sigma_m: ArrayLike,
@@ -180,7 +195,7 @@ class WheelLags:
     slips ``kappa``, ``alpha`` (lists of 4) are read from the states; :meth:`tyre_slips` gives
     the slips at which to evaluate the tyres, :meth:`rates` the lag states' derivatives (eq. 1)
     and :meth:`jacobian_entries` their part of the batch integrator's estimate. The compliance
-    loop (vehicle.model.SteerLoop) reads ``alpha`` and ``weights``: the tyre's slip angle moves
+    loop (vehicle.chassis.SteerLoop) reads ``alpha`` and ``weights``: the tyre's slip angle moves
     with a wheel's steer only by the weight W (d alpha_tyre / d alpha = W)."""
 
     def __init__(self, states, xs: Sequence, forward_speeds: Sequence, bk: Backend,
@@ -194,9 +209,9 @@ class WheelLags:
 
     def tyre_slips(self, kappas: Sequence, alphas: Sequence) -> tuple[list, list]:
         """(kappa_tyre (4), alpha_tyre (4)) of eq. (2) for the wheels' kinematic slips."""
-        w = self.weights
-        return ([self.kappa[i] + w[i] * (kappas[i] - self.kappa[i]) for i in range(4)],
-                [self.alpha[i] + w[i] * (alphas[i] - self.alpha[i]) for i in range(4)])
+        slips = [weighted_slips(kappas[i], alphas[i], self.kappa[i], self.alpha[i],
+                                self.weights[i]) for i in range(4)]
+        return [s[0] for s in slips], [s[1] for s in slips]
 
     def rates(self, tyres: Sequence, loads: Sequence, kappas: Sequence, alphas: Sequence,
               v_dens: Sequence) -> dict:
@@ -211,8 +226,8 @@ class WheelLags:
             rate_kappa, rate_alpha = lag_rate_constants(v_dens[i], sigma_kappa, sigma_alpha, bk)
             self.rate_kappa.append(rate_kappa)
             self.rate_alpha.append(rate_alpha)
-            out[KAPPA_LAG_STATES[i]] = (kappas[i] - self.kappa[i]) * rate_kappa
-            out[ALPHA_LAG_STATES[i]] = (alphas[i] - self.alpha[i]) * rate_alpha
+            out[KAPPA_LAG_STATES[i]], out[ALPHA_LAG_STATES[i]] = lag_derivatives(
+                kappas[i], alphas[i], self.kappa[i], self.alpha[i], rate_kappa, rate_alpha)
         return out
 
     def jacobian_entries(self, kappa_gradients: list | None = None) -> list:

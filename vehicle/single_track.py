@@ -24,12 +24,12 @@ agrees with the two-track's; False keeps one load Fz/2 for both (the single-trac
 solved with the accelerations as described in :mod:`vehicle.model`.
 
 **Chassis** (``params.chassis``, ``params.steering``: vehicle.suspension, vehicle.steering;
-:class:`vehicle.model.CornerChassis`): each tyre's camber follows the roll angle (roll camber),
+:class:`vehicle.chassis.CornerChassis`): each tyre's camber follows the roll angle (roll camber),
 its steer the commanded steer plus static toe, roll steer, its own lateral-force and
 aligning-torque compliance steer and, at the front, the steering system's wind-up under the
 kingpin moments of both front tyres. The roll angle is quasi-static (m h' a_y / (K_phi - m g
 h'), ``roll="quasi_static"``, the default) or a degree of freedom (``roll="dynamic"``, see
-vehicle.model.roll_dynamics, the load transfer then through the roll moment). A rigid chassis
+vehicle.chassis.roll_dynamics, the load transfer then through the roll moment). A rigid chassis
 (``params.rigid()``) without lateral load transfer is the model before issue 12, evaluated by
 the same code as then.
 
@@ -76,6 +76,7 @@ from tyre import backend as _backend
 from tyre.typing import ArrayLike, Backend
 
 from vehicle import suspension as sus
+from vehicle import understeer_budget
 from vehicle.errors import VehicleError
 from vehicle.model import (LOOP_ACCELERATION_LIMIT_M_S2, ROLL_STATES, CornerChassis, Evaluation,
                            Model, SteerLoop, bounded_guess, check_finite, check_roll_model,
@@ -210,7 +211,6 @@ class SingleTrack(Model):
         vehicle.understeer_budget.linear_understeer_budget written for a time step)."""
         import dataclasses
         p, ch, st = self.params, self.params.chassis, self.params.steering
-        on = 1.0 if self.aligning_torque else 0.0
         tyres = []
         for j, t in enumerate(sus.axle_tyre_stiffnesses(p)):
             c = (self.cornering_stiffness_front_n_per_rad,
@@ -224,19 +224,12 @@ class SingleTrack(Model):
         coefficients = []
         for j, (name, t) in enumerate(zip(sus.AXLES, tyres)):
             ax = ch.axle(name)
-            # the left wheel's static slip angle (toe yielded by its own compliance)
-            slope = sus.wheel_steer_correction_slope(ch, name, t.cornering_stiffness_n_per_rad,
-                                                     on * t.aligning_stiffness_n_m_per_rad)
-            static_alpha = sus.wheel_steer_correction_rad(
-                ch, name, "left", 0.0, t.camber_force_n, on * t.camber_moment_n_m) / (1.0 - slope)
-            if not self.lateral_load_transfer:
-                per_load_y = per_load_m = 0.0
-            else:   # axle force and moment per N of the right wheel's load gain
-                per_load_y = -2.0 * (static_alpha * t.cornering_stiffness_load_sensitivity_per_rad
-                                     + t.camber_force_load_sensitivity)
-                per_load_m = -2.0 * on * (
-                    static_alpha * t.aligning_stiffness_load_sensitivity_m_per_rad
-                    + t.camber_moment_load_sensitivity_m)
+            # the tyre pair's stiffnesses, the left wheel's static slip angle (toe yielded by
+            # its own compliance), the axle force and moment per N of the right wheel's load gain
+            axle = understeer_budget.linear_axle(ch, name, t, self.aligning_torque)
+            static_alpha = axle["static_alpha"]
+            per_load_y, per_load_m = ((axle["per_load_y"], axle["per_load_m"])
+                                      if self.lateral_load_transfer else (0.0, 0.0))
             sign = sus.UNDERSTEER_STEER_SIGN[name]
             per_force = sign * ax.lateral_force_compliance_steer_rad_per_n
             per_moment = -0.5 * sign * ax.aligning_torque_compliance_steer_rad_per_n_m
@@ -244,11 +237,9 @@ class SingleTrack(Model):
                 per_force = per_force - st.compliance_rad_per_n_m * st.mechanical_trail_m
                 per_moment = per_moment + st.compliance_rad_per_n_m
             coefficients.append(dict(
-                C=2.0 * t.cornering_stiffness_n_per_rad,
-                N=2.0 * on * t.aligning_stiffness_n_m_per_rad,
-                camber_force=-2.0 * t.camber_stiffness_n_per_rad * ax.roll_camber_rad_per_rad,
-                camber_moment=-2.0 * on * t.camber_aligning_stiffness_n_m_per_rad
-                * ax.roll_camber_rad_per_rad,
+                C=axle["C"], N=axle["N"],
+                camber_force=-axle["Cg"] * ax.roll_camber_rad_per_rad,
+                camber_moment=-axle["Ng"] * ax.roll_camber_rad_per_rad,
                 per_load_y=per_load_y, per_load_m=per_load_m,
                 steer_per_roll=sign * ax.roll_steer_rad_per_rad,
                 per_force=per_force, per_moment=per_moment, transfer=self.transfer_y[2 * j + 1],

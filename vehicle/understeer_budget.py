@@ -226,29 +226,15 @@ def linear_understeer_budget(params, chassis: sus.Chassis,
         rear = default_rear if rear is None else rear
     steering = _steering.rigid() if steering is None else steering
     m, a, b, L = p.mass_kg, p.cg_to_front_axle_m, p.cg_to_rear_axle_m, p.wheelbase_m
-    on = 1.0 if aligning_torque else 0.0
     G = sus.roll_gradient_rad_per_m_s2(p, chassis)
     T = sus.lateral_load_transfer_coefficients_n_per_m_s2(p, chassis)
 
     axles = {}
     for j, (name, t) in enumerate((("front", front), ("rear", rear))):
         ax = chassis.axle(name)
-        # the left wheel's static slip angle: toe-in, yielded by its own compliance under the
-        # static camber force and moment and the toe's own force (alpha0 = -toe when rigid)
-        slope = sus.wheel_steer_correction_slope(chassis, name, t.cornering_stiffness_n_per_rad,
-                                             on * t.aligning_stiffness_n_m_per_rad)
-        static_alpha = sus.wheel_steer_correction_rad(
-            chassis, name, "left", 0.0, t.camber_force_n, on * t.camber_moment_n_m) / (
-            1.0 - slope)
+        q = linear_axle(chassis, name, t, aligning_torque)
         axles[name] = dict(
-            C=2.0 * t.cornering_stiffness_n_per_rad,
-            N=2.0 * on * t.aligning_stiffness_n_m_per_rad,
-            Cg=2.0 * t.camber_stiffness_n_per_rad,
-            Ng=2.0 * on * t.camber_aligning_stiffness_n_m_per_rad,
-            P=-2.0 * T[j] * (static_alpha * t.cornering_stiffness_load_sensitivity_per_rad
-                             + t.camber_force_load_sensitivity),
-            Q=-2.0 * on * T[j] * (static_alpha * t.aligning_stiffness_load_sensitivity_m_per_rad
-                                  + t.camber_moment_load_sensitivity_m),
+            q, P=T[j] * q["per_load_y"], Q=T[j] * q["per_load_m"],
             kappa=ax.roll_camber_rad_per_rad, eps=ax.roll_steer_rad_per_rad,
             c=ax.lateral_force_compliance_steer_rad_per_n,
             e=ax.aligning_torque_compliance_steer_rad_per_n_m)
@@ -284,6 +270,35 @@ def linear_understeer_budget(params, chassis: sus.Chassis,
                             roll_gradient_deg_per_g=G * DEG_PER_G, wheelbase_m=L,
                             steering_ratio=steering.ratio,
                             front_steer_deg_per_g=front_steer * DEG_PER_G)
+
+
+def linear_axle(chassis: sus.Chassis, axle: str, tyre: sus.TyreStiffnesses,
+                aligning_torque: bool = True) -> dict:
+    """One axle of the linear single-track (the model of :func:`linear_understeer_budget`,
+    whose per-axle coefficients the linear vehicle.single_track integrates) from one tyre's
+    stiffnesses ``tyre`` (:class:`vehicle.suspension.TyreStiffnesses`): a dict of the pair's
+    ``C``, ``N``, ``Cg``, ``Ng`` (twice one tyre's; N and Ng 0 without aligning torque), the
+    left wheel's static slip angle ``static_alpha`` [rad] (alpha0 = (-tau + k F_y0 + q M_z0) /
+    (1 - k C - q N): toe-in yielded by its own compliance under the static camber force and
+    moment and the toe's own force; -toe when rigid), and the axle's side force and moment per
+    N of the right wheel's load gain, ``per_load_y`` = -2 (alpha0 C' + F'_y0) [1] and
+    ``per_load_m`` = -2 (alpha0 N' + M'_z0) [m] (the budget's P_j, Q_j per T_j a_y)."""
+    t = tyre
+    on = 1.0 if aligning_torque else 0.0
+    slope = sus.wheel_steer_correction_slope(chassis, axle, t.cornering_stiffness_n_per_rad,
+                                             on * t.aligning_stiffness_n_m_per_rad)
+    static_alpha = sus.wheel_steer_correction_rad(
+        chassis, axle, "left", 0.0, t.camber_force_n, on * t.camber_moment_n_m) / (1.0 - slope)
+    return dict(
+        C=2.0 * t.cornering_stiffness_n_per_rad,
+        N=2.0 * on * t.aligning_stiffness_n_m_per_rad,
+        Cg=2.0 * t.camber_stiffness_n_per_rad,
+        Ng=2.0 * on * t.camber_aligning_stiffness_n_m_per_rad,
+        static_alpha=static_alpha,
+        per_load_y=-2.0 * (static_alpha * t.cornering_stiffness_load_sensitivity_per_rad
+                           + t.camber_force_load_sensitivity),
+        per_load_m=-2.0 * on * (static_alpha * t.aligning_stiffness_load_sensitivity_m_per_rad
+                                + t.camber_moment_load_sensitivity_m))
 
 
 # ------------------------------------------------------------------ from the model
@@ -347,6 +362,15 @@ def of_model(model, speed_m_s) -> UndersteerBudget:
       (mean rear part)' of the steer corrections; steering compliance -(M_k/k_s)';
     * other: K less all of them (combined slip, the drive force's F_x delta, a two-track's
       static forces turned at the track offsets, Ackermann, the loops' residuals).
+
+    At walking pace "other" dominates: its two named parts act through the steer per unit a_y,
+    L/u^2. The sedan's front-drive force (its rolling resistance, about 171 N, all at the front)
+    turned by the steer gives -F_x L/(u^2 C_f), about -2.24/u^2 deg/g; a two-track's static
+    camber/toe side forces at +-t/2 about +2.1/u^2. So K is -8.2 deg/g (single track) at
+    0.5 m/s, 2.03 at 2 m/s and 2.73 at 22 m/s; finite differences of the steady state agree at
+    every speed, so these are the equations' values, not a numerical artefact. They are
+    gradients at a_y -> 0, which at such speeds (a_y at full lock about 0.05 m/s^2 at 0.5 m/s)
+    describe no reachable corner: read the budget at road speeds.
     """
     from vehicle import steady_state
     from vehicle.model import check_speed

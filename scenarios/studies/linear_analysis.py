@@ -55,6 +55,8 @@ from typing import Any
 
 import numpy as np
 
+from tyre import TyreError
+
 from scenarios.errors import ScenarioError
 from scenarios.registry import CHASSIS, MODEL, Parameter, ScenarioResult, scenario
 from scenarios.studies.factors import model_with_factors, with_factors
@@ -261,6 +263,24 @@ def _long_table(tables) -> dict:
             for i, n in enumerate(names)}
 
 
+OVERSTEER_FACTOR_LOW_TEXT = "the rear tyre's lowest factor that keeps it a tyre"
+
+
+def oversteer_factor_check(setup, parameters):
+    """oversteer_rear_cornering_stiffness refused before the run where the rear tyre's variant
+    is no tyre: the lower end of its range is the tyre's own check (Tyre.variant; bakker1987's
+    side-force peak passes 90 deg below a factor of about 0.26), the message one line with the
+    tyre's reason and valid range."""
+    value = parameters.oversteer_rear_cornering_stiffness
+    p = setup.parameters()
+    try:
+        with_factors(p, {"rear.cornering_stiffness": value})
+    except TyreError as error:
+        raise ScenarioError(f"parameter oversteer_rear_cornering_stiffness = {value:g} is "
+                            f"invalid for the rear tyre {p.tyre_rear.name} (expected a value in "
+                            f"[{OVERSTEER_FACTOR_LOW_TEXT}, 1]): {error}") from None
+
+
 @scenario("linear_analysis",
           "linearised handling: lateral modes vs speed and lateral acceleration, yaw-rate Bode, "
           "critical speed of oversteering tyres vs closed form",
@@ -273,7 +293,8 @@ def _long_table(tables) -> dict:
                                 "rear cornering-stiffness factor of the oversteering tyres "
                                 "(0.45: the sedan's compliant chassis adds about 1.9 deg/g of "
                                 "understeer, so the tyres alone must oversteer strongly)",
-                                low=0.2, high=1.0)))
+                                high=1.0, low_text=OVERSTEER_FACTOR_LOW_TEXT)),
+          check=oversteer_factor_check)
 def linear_analysis_scenario(setup, parameters):
     p = setup.parameters()
     if parameters.chassis == "rigid":

@@ -187,3 +187,36 @@ def test_bode_low_frequency_gain_of_the_compliant_car_uses_its_budget_gradient(c
     K, L = la.closed_form_understeer_gradient(p), p.wheelbase_m
     assert magnitude[0] == pytest.approx((speed / L) / (1 + K * speed ** 2 / L), rel=1e-5)
     assert K > 2.0 * la.closed_form_understeer_gradient(p.rigid())
+
+
+def test_oversteer_factor_range_is_the_rear_tyres_own():
+    """The advertised range of oversteer_rear_cornering_stiffness is what runs: its lower end
+    is the rear tyre's own (the factor below which its variant is no tyre, found by the tyre's
+    check, tyre.typifying); that end runs, and a factor below it (as the 0.2 once advertised) is
+    refused before the run, in one line naming the tyre's valid range."""
+    import matplotlib.pyplot as plt
+
+    import scenarios
+    from tyre import typifying
+    parameter = scenarios.get("linear_analysis").parameter("oversteer_rear_cornering_stiffness")
+    assert parameter.low is None and parameter.high == 1.0
+    assert la.OVERSTEER_FACTOR_LOW_TEXT in parameter.range_text()
+    rear = scenarios.Setup().parameters().tyre_rear
+    low, _ = typifying._valid_range(rear.coefficients, {"cornering_stiffness": 1.0},
+                                    "cornering_stiffness", typifying.LOAD_SENSITIVITY_REFERENCE_N)
+    assert 0.2 < low < OVERSTEER_COMPLIANT["rear.cornering_stiffness"]
+    settings = {"model": "single_track", "max_speed_m_s": 20.0}
+    document, result = scenarios.run("linear_analysis", scenarios.Setup(),
+                                     {**settings, "oversteer_rear_cornering_stiffness": low})
+    plt.close(result.figure)
+    metrics = document["metrics"]
+    assert metrics["oversteer_variant_rear_cornering_stiffness_factor"] == low
+    assert 5.0 < metrics["oversteer_variant_critical_speed_closed_form_m_s"] < 80.0
+    for below in (0.999 * low, 0.2):
+        with pytest.raises(scenarios.ScenarioError) as refused:
+            scenarios.run("linear_analysis", scenarios.Setup(),
+                          {**settings, "oversteer_rear_cornering_stiffness": below})
+        message = str(refused.value)
+        assert "\n" not in message
+        assert message.startswith(f"parameter oversteer_rear_cornering_stiffness = {below:g} ")
+        assert f"expected cornering_stiffness in [{low:.4g}, inf)" in message
