@@ -164,6 +164,36 @@ def _sweep_comparison(values=tuple(0.9 + 0.005 * i for i in range(11)), interval
           f"(target 3 min)")
 
 
+def _sweep_engine(cases=None, intervals=150):
+    """The OCP sweep as a user runs it (scenarios.studies.sweep, scenario "vd_ocp_1", issue 17
+    item 4): ``cases`` Latin-hypercube variants of mu and B (BENCH_OCP_SWEEP_CASES, default 40),
+    cold starts, two worker processes, the compiled interval functions from the cache (a first
+    run compiles them once); wall time per variant and the 1 000-variant time it implies
+    (measured directly with BENCH_OCP_SWEEP_CASES=1000)."""
+    import tempfile
+
+    from scenarios.studies import sweep
+    cases = cases or int(os.environ.get("BENCH_OCP_SWEEP_CASES", "40"))
+    spec = {"sweep": {"name": "bench_ocp", "scenario": "vd_ocp_1", "design": "latin_hypercube",
+                      "samples": cases, "seed": 1, "chunk_size": max(cases // 8, 1)},
+            "settings": {"N": intervals, "start": "cold"},
+            "parameter": [{"name": "friction_coefficient", "low": 0.8, "high": 1.2},
+                          {"name": "stiffness_factor", "low": 8.0, "high": 14.0}]}
+    with tempfile.TemporaryDirectory() as folder:
+        warm = dict(spec, sweep=dict(spec["sweep"], samples=2, chunk_size=1))
+        sweep.run(warm, folder + "/warm", workers=1, progress=False)   # the build, once
+        start = time.perf_counter()
+        table = sweep.run(spec, folder + "/run", workers=2, progress=False)
+        wall = time.perf_counter() - start
+    c = table.columns
+    per = wall / cases
+    print(f"sweep engine, {cases} LHS variants of (mu, B), N = {intervals}, cold, 2 workers: "
+          f"{wall:.1f} s wall ({per:.3f} s a variant; solve median "
+          f"{statistics.median(c['solve_time_s']):.3f} s, {statistics.median(c['solver_iteration_count']):.0f}"
+          f" iterations), {int(table.failed().sum())} failed; 1 000 variants "
+          f"{1000 * per / 60:.1f} min (target 3 min: {'met' if 1000 * per <= 180 else 'NOT met'})")
+
+
 def main():
     print(f"VD-OCP-1, N = 150, collocation Legendre d = 3, tol 1e-8; target solve < "
           f"{TARGET_SOLVE_S} s, T within {TOLERANCE_T * 100:.2f} % of {vd_ocp_1.REFERENCE_TIME_S} s; "
@@ -173,6 +203,7 @@ def main():
     _measure("fatrop", ocp.SolverOptions(solver="fatrop"))
     _condensed_comparison(ocp.SolverOptions(detect_simple_bounds=True))
     _sweep_comparison()
+    _sweep_engine()
 
 
 if __name__ == "__main__":

@@ -9,7 +9,11 @@
    through a 5-s step steer, single-track and two-track, run by scenarios.studies.sweep.run on
    every core (chunks over local processes): cases per wall second, simulated vehicle-seconds per wall
    second, the ratio to the target (10 000 two-track step steers in 60 s on 2 cores).
-3. Memory at M = 10 000: peak resident memory of one process integrating one batch of 10 000 cases
+3. One chunk of 10 000 two-track step steers end to end in one process, numpy against compiled
+   (the batch integrator and the steady states, vehicle.compiled), at the sweep's default step and
+   at 20 ms (the largest within the 1e-4 final-state accuracy, with its metrics' accuracy against
+   LSODA printed first): the issue-17 target of 10 000 step steers in 10 s.
+4. Memory at M = 10 000: peak resident memory of one process integrating one batch of 10 000 cases
    (a subprocess, 0.5 s simulated; the kept time histories grow with the duration and are reported
    for 5 s from their size).
 """
@@ -29,27 +33,29 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_CASES_PER_S = 10_000 / 60.0
+LARGE_TIME_STEP_S = 0.02      # the compiled path's largest step within 1e-4 (bench_compiled)
 
 
-def _spec(model, cases, duration, chunk):
+def _spec(model, cases, duration, chunk, time_step_s=0.0):
     return {"sweep": {"name": f"bench_{model}", "scenario": "step_steer", "model": model,
                       "design": "latin_hypercube", "samples": cases, "seed": 1987,
                       "chunk_size": chunk},
-            "settings": {"duration_s": duration},
+            "settings": {"duration_s": duration, "time_step_s": time_step_s},
             "parameter": [{"name": "front.cornering_stiffness", "low": 0.7, "high": 1.3},
                           {"name": "rear.cornering_stiffness", "low": 0.7, "high": 1.3},
                           {"name": "front.peak", "low": 0.85, "high": 1.1},
                           {"name": "rear.peak", "low": 0.85, "high": 1.1}]}
 
 
-def accuracy():
+def accuracy(time_step_s=0.0, models=("single_track", "two_track")):
     import vehicle
     from scenarios.analysis import metrics
     from scenarios.studies import sweep
-    print("accuracy of the batch step steer (dt = "
-          f"{sweep.DEFAULT_TIME_STEP_S * 1e3:g} ms, ROS2) against LSODA rtol=atol=1e-10:")
-    for model in ("single_track", "two_track"):
-        data = _spec(model, 3, 5.0, 3)
+    dt = time_step_s or sweep.DEFAULT_TIME_STEP_S
+    print(f"accuracy of the batch step steer (dt = {dt * 1e3:g} ms, ROS2) against LSODA "
+          f"rtol=atol=1e-10:")
+    for model in models:
+        data = _spec(model, 3, 5.0, 3, time_step_s)
         with tempfile.TemporaryDirectory() as folder:
             table = sweep.run(data, folder, workers=1, progress=False)
         spec = sweep.parse_spec(data)
@@ -75,7 +81,6 @@ def accuracy():
                 reference.t, np.asarray(reference.states["yaw_rate_rad_s"])[:, None],
                 t0 + 0.5 * ramp, steady_window_s=0.0)
             final, response = r.steady_state, r.response_time_s
-            dt = sweep.DEFAULT_TIME_STEP_S
 
             def mid(t, x):
                 return m.control(steer * min(max((t + 0.5 * dt - t0) / ramp, 0.0), 1.0),
@@ -154,15 +159,17 @@ def memory(model, cases=10_000, duration=1.0):
           f"5 s at {sweep.OUTPUT_INTERVAL_S * 1e3:g} ms: {kept / 2**20:.0f} MiB")
 
 
-def backends(model="two_track", cases=10_000):
+def backends(model="two_track", cases=10_000, time_step_s=0.0):
     """One chunk of ``cases`` two-track step steers end to end in this process (straight
-    running, steer for 4 m/s^2, the 5-s integration, the ISO metrics: sweep.evaluate_chunk), on
-    the numpy and on the compiled batch path (vehicle.compiled; every core of this process):
-    wall times, their ratio and the largest difference of the metrics (target issue 17: 10 000
-    two-track 5-s step steers in <= 10 s end to end)."""
+    running and the steer for 4 m/s^2 -- the steady states --, the 5-s integration, the ISO
+    metrics: sweep.evaluate_chunk), on the numpy and on the compiled path (vehicle.compiled:
+    the batch integrator and the steady states' residual; every core of this process): wall
+    times with the steady states' share, their ratio and the largest difference of the metrics
+    (target issue 17: 10 000 two-track 5-s step steers in <= 10 s end to end)."""
     from scenarios.studies import sweep
+    from scenarios.studies.sweep import cases as sweep_cases
     from vehicle import compiled
-    spec = sweep.parse_spec(_spec(model, cases, 5.0, cases))
+    spec = sweep.parse_spec(_spec(model, cases, 5.0, cases, time_step_s))
     inputs = dict(sweep.design(spec))
     rows, columns = {}, {}
     for backend in ("compiled", "numpy"):
@@ -172,22 +179,37 @@ def backends(model="two_track", cases=10_000):
             start = time.perf_counter()
             sweep.evaluate_chunk(spec, 0, small)
             build = time.perf_counter() - start
-        start = time.perf_counter()
-        columns[backend] = sweep.evaluate_chunk(spec, 0, inputs)
-        rows[backend] = time.perf_counter() - start
+        spent = [0.0]
+        original = sweep_cases.steady_solve
+
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                spent[0] += time.perf_counter() - start
+        sweep_cases.steady_solve = timed
+        try:
+            start = time.perf_counter()
+            columns[backend] = sweep.evaluate_chunk(spec, 0, inputs)
+            rows[backend] = (time.perf_counter() - start, spent[0])
+        finally:
+            sweep_cases.steady_solve = original
     keys = [k for k in columns["numpy"] if k not in ("status", "reason")]
     difference = max(float(np.nanmax(np.abs(columns["compiled"][k] - columns["numpy"][k])
                                      / np.maximum(np.abs(columns["numpy"][k]), 1e-9)))
                      for k in keys)
-    print(f"  one chunk of {cases} {model} step steers in one process "
-          f"({compiled.default_threads()} threads compiled; first 8 cases with the build or "
-          f"cache load: {build:.1f} s):")
-    for backend, wall in rows.items():
-        print(f"    {backend:9s} {wall:7.1f} s wall, {cases / wall:7.0f} cases/s"
+    dt = spec.settings["time_step_s"] or sweep.DEFAULT_TIME_STEP_S
+    print(f"  one chunk of {cases} {model} step steers in one process, dt = {dt * 1e3:g} ms "
+          f"({compiled.default_threads()} threads compiled; first 8 cases with the builds or "
+          f"cache loads: {build:.1f} s):")
+    for backend, (wall, steady) in rows.items():
+        print(f"    {backend:9s} {wall:7.1f} s wall ({steady:5.1f} s of it the steady states), "
+              f"{cases / wall:7.0f} cases/s"
               + (f"   (target 10 000 in <= 10 s: {'met' if cases / wall >= 1000 else 'NOT met'})"
                  if backend == "compiled" else ""))
-    print(f"    ratio numpy/compiled {rows['numpy'] / rows['compiled']:.1f}; metrics differ by "
-          f"{difference:.1e} rel. at most")
+    print(f"    ratio numpy/compiled {rows['numpy'][0] / rows['compiled'][0]:.1f}; metrics "
+          f"differ by {difference:.1e} rel. at most")
 
 
 def main():
@@ -200,6 +222,9 @@ def main():
     print(f"  two-track / single-track throughput ratio: "
           f"{rates['two_track'] / rates['single_track']:.2f}")
     backends("two_track", cases)
+    # the largest step whose metrics stay within a few ms of LSODA (the accuracy line above)
+    accuracy(LARGE_TIME_STEP_S, ("two_track",))
+    backends("two_track", cases, LARGE_TIME_STEP_S)
     print("memory:")
     memory_cases = int(os.environ.get("BENCH_SWEEP_MEMORY_CASES", "10000"))
     for model in ("single_track", "two_track"):

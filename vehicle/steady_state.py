@@ -562,21 +562,32 @@ def batched_newton(z: np.ndarray, g: np.ndarray, J: np.ndarray,
     return z, norm, g, J
 
 
-def _batch_residual(model, z, speed, mode, values, held_speed):
+def _batch_residual(model, z, speed, mode, values, held_speed, compiled=None):
     """F (nz, M) with the columns whose steer is beyond the steering's reach (or not finite)
-    set to inf (model.control would reject them)."""
+    set to inf (model.control would reject them). ``compiled``: a
+    :class:`vehicle.compiled.steady.SteadyMap` (then the pair (F, J (M, nz, nz)) from it) or its
+    ``residual`` (F from it)."""
     z_layout = unknowns(model)
     steer_row = z_layout.steer_angle_rad
     outside = ~(np.abs(z[steer_row]) <= model.params.max_steer_rad)
     safe = z.copy()
     safe[steer_row] = np.where(outside, 0.0, z[steer_row])
     safe[:, ~np.all(np.isfinite(safe), axis=0)] = 0.0
+    J = None
     with np.errstate(all="ignore"):
-        F = np.asarray(residual(model, safe, speed, mode, values, held_speed=held_speed),
-                       dtype=float)
+        if compiled is not None:
+            F = compiled(safe, speed, values)
+            F, J = F if isinstance(F, tuple) else (F, None)
+        else:
+            F = np.asarray(residual(model, safe, speed, mode, values, held_speed=held_speed),
+                           dtype=float)
     F = np.broadcast_to(F, (F.shape[0], z.shape[1])).copy()
-    F[:, outside | ~np.all(np.isfinite(z), axis=0)] = np.inf
-    return F
+    rejected = outside | ~np.all(np.isfinite(z), axis=0)
+    F[:, rejected] = np.inf
+    if J is None:
+        return F
+    J[rejected] = np.nan          # as the differences of an infinite residual
+    return F, J
 
 
 def _exact_batch(model, mode, held_speed, m):
@@ -599,8 +610,10 @@ def solve_batch(model: Model, speed_m_s: ArrayLike, mode: str, values: npt.Array
     arrays (M,). Natural continuation in ``steps`` equal steps of the target from guess (z
     (nz, M); default :func:`initial_guess` at the first step's kinematic steer and yaw rate).
     jacobian: "exact" (the mapped :func:`casadi_function`; scalar tyres only), "differences"
-    (forward differences of the numpy rhs, step 1e-7 max(1, |z|)) or "auto" (exact when the
-    tyres are scalar). A case converges when the max-norm of F is <= 10 tolerance at every step
+    (forward differences of the numpy rhs, step 1e-7 max(1, |z|)), "compiled" (F and the exact
+    J of every case in one call of compiled C, :mod:`vehicle.compiled.steady`: any tyres,
+    CompiledUnavailable without a compiler; measured 10 000 two-track cases: benchmarks/
+    bench_sweep.py) or "auto" (exact when the tyres are scalar, else differences). A case converges when the max-norm of F is <= 10 tolerance at every step
     and the sign of det(dF/dz) stays that of the first step; reason says why one failed.
     """
     _check(mode, held_speed)
@@ -611,9 +624,9 @@ def solve_batch(model: Model, speed_m_s: ArrayLike, mode: str, values: npt.Array
     speed = np.broadcast_to(np.asarray(speed_m_s, dtype=float), (m,)).copy()
     if jacobian == "auto":
         jacobian = "differences" if model.tyres_are_batch else "exact"
-    if jacobian not in ("exact", "differences"):
-        raise VehicleError(f"jacobian = {jacobian!r}; expected 'auto', 'exact' or "
-                           f"'differences'")
+    if jacobian not in ("exact", "differences", "compiled"):
+        raise VehicleError(f"jacobian = {jacobian!r}; expected 'auto', 'exact', "
+                           f"'differences' or 'compiled'")
     if jacobian == "exact" and model.tyres_are_batch:
         raise VehicleError("jacobian='exact' needs scalar tyre coefficients; this model's "
                            "tyres hold arrays")
@@ -630,7 +643,20 @@ def solve_batch(model: Model, speed_m_s: ArrayLike, mode: str, values: npt.Array
     else:
         z = np.array(np.broadcast_to(np.asarray(guess, dtype=float).reshape(nz, -1), (nz, m)))
 
+    compiled = None
+    if jacobian == "compiled":
+        from vehicle.compiled.steady import steady_map
+        compiled = steady_map(model, mode, held_speed)
+
+    def residual_of(point, level):
+        if compiled is None:
+            return _batch_residual(model, point, speed, mode, level, held_speed)
+        return _batch_residual(model, point, speed, mode, level, held_speed,
+                               compiled.residual)
+
     def g_and_J(point, level):
+        if compiled is not None:
+            return _batch_residual(model, point, speed, mode, level, held_speed, compiled)
         g = _batch_residual(model, point, speed, mode, level, held_speed)
         if jacobian == "exact":
             function = _exact_batch(model, mode, held_speed, m)
@@ -660,8 +686,8 @@ def solve_batch(model: Model, speed_m_s: ArrayLike, mode: str, values: npt.Array
 
         z, norm, g, J = batched_newton(
             z, D * g, D.T[:, :, None] * J,
-            lambda trial, level=level, D=D: np.abs(D * _batch_residual(  # type: ignore[misc]
-                model, trial, speed, mode, level, held_speed)).max(axis=0),
+            lambda trial, level=level, D=D: np.abs(  # type: ignore[misc]
+                D * residual_of(trial, level)).max(axis=0),
             scaled, tolerance, max_iterations, eligible=ok)
         with np.errstate(all="ignore"):
             sign = np.sign(np.linalg.det(J))

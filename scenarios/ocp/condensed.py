@@ -5,7 +5,8 @@ The discretisation is that of :mod:`scenarios.ocp.transcription` (Lagrange collo
 Legendre or Radau points, controls piecewise constant, path constraints at the collocation
 points); only the elimination differs, so the optimum is the same. On each interval the
 collocation equations R(w, z) = 0 (w = (x_k, u_k), z the scaled collocation states) are solved for
-z by Newton's method, all intervals at once (numpy, one batched linear solve per iteration), at
+z by Newton's method, all intervals at once (the chord method from the last point, then full
+Newton steps R_z^-1 R from the compiled interval function), at
 every point the NLP solver asks about. Derivatives are exact, by the implicit-function theorem
 (as in the implicit Runge-Kutta integrators with sensitivities of acados; Quirynen et al., "Lifted
 implicit integrators for direct optimal control", CDC 2015):
@@ -15,10 +16,10 @@ implicit integrators for direct optimal control", CDC 2015):
 
 where Phi(w, z) = (end state, interval time, path values) and c their multipliers. The per-interval
 functions (residual and its Jacobians; outputs and Jacobians; the Lagrangian's Hessian) are CasADi
-SX of one interval, generated as C by CasADi and compiled once (cached on disk under the hash
-of the source, in vehicle.compiled's cache directory, with its compiler), or evaluated by
-CasADi's SX virtual machine when no C compiler is found (``evaluation`` says which); either is
-mapped over the N intervals by CasADi. IPOPT receives f, g and these derivatives as CasADi callbacks (its
+SX of one interval, generated as C on vector lanes and compiled once (vehicle.compiled.compile_map,
+cached on disk under the hash of the source, in vehicle.compiled's cache directory, with its
+compiler), or evaluated by CasADi's SX virtual machine mapped over the N intervals when no C
+compiler is found (``evaluation`` says which). IPOPT receives f, g and these derivatives as CasADi callbacks (its
 ``grad_f``, ``jac_g`` and ``hess_lag`` options); the model's NLP parameters (e.g. tyre
 coefficients) are the NLP's parameter vector, so one build serves a whole sweep.
 """
@@ -47,11 +48,17 @@ NEWTON_ITERATIONS = 30
 def _interval_functions(problem: Problem, xs, us, tau, Cm, Dm, Bm):
     """SX functions of one interval, each of one flat input vector and one flat output vector:
 
-    newton(w, z, k, h, theta)            -> [R; vec(R_z)]
+    newton(w, z, k, h, theta)            -> [R; R_z^-1 R] (the residual and the Newton step)
     outputs(w, z, k, h, theta)           -> Phi = [end (scaled), dt, path]
-    first(w, z, k, h, theta)             -> [Phi; vec(Phi_w); vec(Phi_z); vec(R_w); vec(R_z)]
-    second(w, z, k, h, theta, c, nu)     -> the lower triangle of d^2(c^T Phi + nu^T R)/d(w,z)^2
+    first(w, z, k, h, theta)             -> [vec(dPhi/dw); vec(R_z^-1)], dPhi/dw = Phi_w + Phi_z z_w
+    second(w, z, k, h, theta, c)         -> the upper triangle of the reduced Hessian
+                                            [I; z_w]^T d^2(c^T Phi + nu^T R)/d(w,z)^2 [I; z_w]
     guess(w, k, h, theta)                -> z from one explicit Euler step to each point
+
+    The implicit-function theorem's pieces (z_w = -R_z^-1 R_w, nu = -R_z^-T Phi_z^T c and the
+    reduction by [I; z_w]) are part of the generated code: R_z^-1 by CasADi's symbolic QR
+    (``casadi.solve``: no pivoting needed), so that the NLP callbacks do no per-interval
+    linear algebra in numpy (they did: a third of a solve's time, benchmarks/bench_ocp.py).
     """
     model = problem.model
     nx, nu, d = model.n_states, model.n_controls, len(tau) - 1
@@ -78,8 +85,15 @@ def _interval_functions(problem: Problem, xs, us, tau, Cm, Dm, Bm):
     c = ca.SX.sym("c", Phi.numel())
     nu_ = ca.SX.sym("nu", R.numel())
     wz = ca.vertcat(w, z)
+    # the Hessian with the multipliers nu held (a symbol), then nu put in: nu is not
+    # differentiated, as the implicit-function theorem's second-order formula asks
     hessian = ca.hessian(ca.dot(c, Phi) + ca.dot(nu_, R), wz)[0]
-    lower = ca.vertcat(*[hessian[i, j] for j in range(wz.numel()) for i in range(j, wz.numel())])
+    inverse = ca.solve(ca.densify(R_z), ca.SX.eye(z.numel()))
+    z_w = -ca.mtimes(inverse, R_w)
+    multipliers = -ca.mtimes(inverse.T, ca.mtimes(Phi_z.T, c))
+    T = ca.vertcat(ca.SX.eye(w.numel()), z_w)
+    reduced = ca.substitute(ca.mtimes([T.T, hessian, T]), nu_, multipliers)
+    upper = ca.vertcat(*[reduced[i, j] for j in range(w.numel()) for i in range(j + 1)])
     dense = lambda m: ca.vec(ca.densify(m))
     dxds0, _ = model.spatial_derivatives(x, u, k)
     euler = ca.vertcat(*[w[:nx] + tau[j] * h * ca.vertcat(*dxds0) / ca.DM(xs)
@@ -87,83 +101,56 @@ def _interval_functions(problem: Problem, xs, us, tau, Cm, Dm, Bm):
     base = [w, z, k, h, theta]
     return {
         "residual": (base, R),
-        "newton": (base, ca.vertcat(R, dense(R_z))),
+        "newton": (base, ca.vertcat(R, ca.mtimes(inverse, R))),
         "outputs": (base, Phi),
-        "first": (base, ca.vertcat(Phi, dense(Phi_w), dense(Phi_z), dense(R_w), dense(R_z))),
-        "second": (base + [c, nu_], lower),
+        "first": (base, ca.vertcat(dense(Phi_w + ca.mtimes(Phi_z, z_w)), dense(inverse))),
+        "second": (base + [c], upper),
         "guess": ([w, k, h, theta], euler),
     }, Phi.numel()
 
 
-COMPILE_FLAGS = ("-O2", "-fPIC", "-shared")
-
-
-def compiled_function(function: ca.Function) -> tuple[ca.Function, bool]:
-    """``function`` as C: CasADi's code generation, compiled once with the project's C compiler
-    (vehicle.compiled.find_compiler) into its cache directory under the SHA-256 of the source and
-    the command, loaded with ``casadi.external``. Returns (function, True if it came from the
-    cache). Raises OCPError when there is no compiler or the build fails."""
-    import hashlib
-    import os
-    import subprocess
-    import tempfile
-
-    from vehicle.compiled import cache_directory, find_compiler
-
-    compiler = find_compiler()
-    if compiler is None:
-        raise OCPError("no C compiler found (set $VEHICLE_CC or $CC)")
-    name = function.name()
-    with tempfile.TemporaryDirectory() as folder:
-        generator = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-        generator.add(function)
-        generator.generate(folder + os.sep)
-        source = open(os.path.join(folder, f"{name}.c")).read()
-    key = hashlib.sha256("\n".join([source, compiler, *COMPILE_FLAGS, ca.CasadiMeta.version()])
-                         .encode()).hexdigest()[:24]
-    target = os.path.join(cache_directory(), f"ocp_{name}_{key}.so")
-    cached = os.path.exists(target)
-    if not cached:
-        with tempfile.TemporaryDirectory() as folder:
-            path = os.path.join(folder, f"{name}.c")
-            with open(path, "w") as handle:
-                handle.write(source)
-            partial = os.path.join(folder, f"{name}.so")
-            done = subprocess.run([compiler, *COMPILE_FLAGS, path, "-o", partial, "-lm"],
-                                  capture_output=True, text=True)
-            if done.returncode != 0:
-                raise OCPError(f"compiling {name} failed: {done.stderr.strip()[-500:]}")
-            os.replace(partial, target)     # atomic: a concurrent run sees all or nothing
-    return ca.external(name, target), cached
-
-
 class _Mapped:
     """One interval function evaluated at every interval: inputs (N, rows) -> output (N, rows).
-    The interval's C (compiled_function), or its SX, mapped over the N intervals by CasADi."""
+
+    Compiled: the interval's SX as C on vector lanes, W intervals at once
+    (:func:`vehicle.compiled.compile_map`: CasADi's C rewritten onto GCC vector types, compiled
+    once into vehicle.compiled's cache directory under the hash of its source, a file lock
+    between processes; measured 3.4-4.5x CasADi's scalar C on 8 lanes for the Newton, first- and
+    second-order functions at N = 150). Else CasADi's SX virtual machine mapped over the N
+    intervals (no C compiler, or ``evaluation="casadi"``)."""
 
     def __init__(self, name, inputs, output, intervals, evaluation):
         flat_in = ca.vertcat(*inputs)
         self.n_in, self.n_out = flat_in.numel(), output.numel()
         function = ca.Function(f"ocp_{name}", [flat_in], [ca.densify(output)])
         self.kind, self.cached = "casadi", False
+        self._lanes = None
         start = time.perf_counter()
         if evaluation in ("auto", "compiled"):
+            from vehicle.compiled import CompiledUnavailable, compile_map
             try:
-                function, self.cached = compiled_function(function)
-                self.kind = "compiled"
-            except (OCPError, OSError, RuntimeError, ImportError) as error:
+                self._lanes = compile_map(function)
+                self.kind, self.cached = "compiled", bool(self._lanes.cached)
+            except (CompiledUnavailable, OSError) as error:
                 if evaluation == "compiled":
                     raise OCPError(f"condensed collocation: the compiled evaluation is not "
                                    f"available ({error})") from error
-        self._map = function.map(intervals)
-        # zero-copy calls: numpy arrays (N, rows) are CasADi's (rows, N) in column-major order
-        self._buffer, self._evaluate = self._map.buffer()
-        self._out = np.empty((intervals, self.n_out))
-        self._buffer.set_res(0, memoryview(self._out.data))
+        if self._lanes is None:
+            self._map = function.map(intervals)
+            # zero-copy calls: numpy arrays (N, rows) are CasADi's (rows, N) in column-major
+            self._buffer, self._evaluate = self._map.buffer()
+            self._out = np.empty((intervals, self.n_out))
+            self._buffer.set_res(0, memoryview(self._out.data))
         self.build_time_s = time.perf_counter() - start
 
     def __call__(self, stages: np.ndarray) -> np.ndarray:
         """stages (N, n_in), one interval a row -> (N, n_out)."""
+        if self._lanes is not None:
+            # one thread: the intervals are few (N / W blocks), and a sweep's workers are
+            # processes already
+            out = self._lanes(np.ascontiguousarray(np.asarray(stages, dtype=float).T),
+                              threads=1)[0]
+            return np.ascontiguousarray((out[None, :] if out.ndim == 1 else out).T)
         stages = np.ascontiguousarray(stages, dtype=float)
         self._buffer.set_arg(0, memoryview(stages.data))
         self._evaluate()
@@ -179,7 +166,7 @@ class _Point:
 
     z: np.ndarray                        # (N, nx d) scaled collocation states
     Phi: np.ndarray                      # (N, m) end state, dt, path values
-    first: tuple | None = None           # (Phi_w, Phi_z, R_w, R_z, z_w) per interval
+    first: np.ndarray | None = None      # dPhi/dw (N, m, nw)
     extra: dict = field(default_factory=dict)
 
 
@@ -309,7 +296,11 @@ class Condensed:
         self.hess_q_values = Q.data[upper]
         self.hess_sparsity, self.hess_order = _ccs(self.n_var, self.n_var, unique // self.n_var,
                                                    unique % self.n_var)
-        self.iu, self.ju = iu, ju
+        # the "second" function's upper triangle comes column by column (for j, for i <= j);
+        # upper_order picks its entries in the (iu, ju) order of the stage blocks above
+        position = {(i, j): n for n, (i, j) in enumerate((i, j) for j in range(nw)
+                                                         for i in range(j + 1))}
+        self.upper_order = np.array([position[(i, j)] for i, j in zip(iu, ju)])
 
     # ---- evaluation at a point ----------------------------------------------------------------
     def _stage_inputs(self, v, theta):
@@ -346,7 +337,10 @@ class Condensed:
     def _chord(self, W, th, iterations=8):
         """Newton's method with the inverse Jacobian of the last point whose derivatives were
         taken (the chord method: linear convergence, one residual evaluation per iteration);
-        None when it does not converge, and full Newton takes over."""
+        None when it does not converge, and full Newton takes over. (Plain Newton from the last
+        point costs the same here, measured; the chord stays because the optimum IPOPT finds
+        among the corner's local minima follows the iterates, tests/scenarios/
+        test_ocp_sweep_spec.py.)"""
         if self._last_z is None or self._last_inverse is None:
             return None
         z, inverse = self._last_z, self._last_inverse
@@ -360,7 +354,7 @@ class Condensed:
         return None
 
     def _newton(self, W, th, z):
-        N, nz = self.N, self.nz
+        nz = self.nz
         if z is None:
             z = self.functions["guess"](np.concatenate([W, self.kh, th], axis=1))
         for _ in range(NEWTON_ITERATIONS):
@@ -370,10 +364,8 @@ class Condensed:
                 return None
             if np.abs(R).max() < NEWTON_TOLERANCE:
                 return z
-            Rz = out[:, nz:].reshape(N, nz, nz).transpose(0, 2, 1)   # column-major blocks
-            try:
-                step = np.linalg.solve(Rz, R[:, :, None])[:, :, 0]
-            except np.linalg.LinAlgError:
+            step = out[:, nz:]
+            if not np.all(np.isfinite(step)):            # a singular R_z
                 return None
             z = z - step
             if np.abs(step).max() < 1e-14:
@@ -381,20 +373,13 @@ class Condensed:
         return z if np.abs(R).max() < 1e3 * NEWTON_TOLERANCE else None
 
     def _first(self, v, theta, point):
+        """dPhi/dw (N, m, nw) at the point (computed once; R_z^-1 kept for the chord method)."""
         if point.first is None:
             W, th = self._stage_inputs(v, theta)
             out = self.functions["first"](self._rows(W, point.z, th))
             N, m, nw, nz = self.N, self.m, self.nw, self.nz
-            sizes = [m, m * nw, m * nz, nz * nw, nz * nz]
-            parts = np.split(out, np.cumsum(sizes)[:-1], axis=1)
-            Phi_w = parts[1].reshape(N, nw, m).transpose(0, 2, 1)
-            Phi_z = parts[2].reshape(N, nz, m).transpose(0, 2, 1)
-            R_w = parts[3].reshape(N, nw, nz).transpose(0, 2, 1)
-            R_z = parts[4].reshape(N, nz, nz).transpose(0, 2, 1)
-            inverse = np.linalg.inv(R_z)
-            z_w = -inverse @ R_w
-            point.first = (Phi_w, Phi_z, R_w, inverse, z_w, Phi_w + Phi_z @ z_w)
-            self._last_inverse = inverse
+            point.first = out[:, :m * nw].reshape(N, nw, m).transpose(0, 2, 1)  # column-major
+            self._last_inverse = out[:, m * nw:].reshape(N, nz, nz).transpose(0, 2, 1)
         return point.first
 
     # ---- the NLP functions -------------------------------------------------------------------
@@ -411,7 +396,7 @@ class Condensed:
 
     def grad_f(self, v, theta):
         point = self.point(v, theta)
-        dPhi = self._first(v, theta, point)[5]
+        dPhi = self._first(v, theta, point)
         grad = np.zeros(self.n_var)
         grad[:self.N * self.nw] = self.time_weight * dPhi[:, self.nx, :].ravel()
         _, quadratic = self._quadratic(v)
@@ -419,7 +404,7 @@ class Condensed:
 
     def jac_g(self, v, theta):
         point = self.point(v, theta)
-        dPhi = self._first(v, theta, point)[5]
+        dPhi = self._first(v, theta, point)
         nx = self.nx
         block = np.concatenate([-dPhi[:, :nx, :], dPhi[:, nx + 1:, :]], axis=1)  # (N, ng, nw)
         values = np.concatenate([block.ravel(), np.ones(self.N * nx)])
@@ -427,24 +412,14 @@ class Condensed:
 
     def hess_lag(self, v, theta, sigma, lam):
         point = self.point(v, theta)
-        Phi_w, Phi_z, R_w, inverse, z_w, _ = self._first(v, theta, point)
-        N, nx, nw, nz = self.N, self.nx, self.nw, self.nz
+        N, nx = self.N, self.nx
         lam = lam.reshape(N, self.ng_stage)
         c = np.concatenate([-lam[:, :nx], np.full((N, 1), sigma * self.time_weight),
                             lam[:, nx:]], axis=1)                           # (N, m)
-        nu = -np.einsum("kji,kj->ki", inverse, np.einsum("kmz,km->kz", Phi_z, c))
         W, th = self._stage_inputs(v, theta)
-        lower = self.functions["second"](self._rows(W, point.z, th, c, nu))
-        n = nw + nz
-        H = np.zeros((N, n, n))
-        il, jl = np.tril_indices(n)
-        # column-major lower triangle: for j, for i >= j
-        order = np.lexsort((il, jl))
-        H[:, il[order], jl[order]] = lower
-        H = H + np.tril(H, -1).transpose(0, 2, 1)
-        T = np.concatenate([np.broadcast_to(np.eye(nw), (N, nw, nw)), z_w], axis=1)  # (N, n, nw)
-        reduced = T.transpose(0, 2, 1) @ H @ T
-        values = np.concatenate([reduced[:, self.iu, self.ju].ravel(), sigma * self.hess_q_values])
+        reduced = self.functions["second"](self._rows(W, point.z, th, c))  # (N, upper of nw)
+        values = np.concatenate([reduced[:, self.upper_order].ravel(),
+                                 sigma * self.hess_q_values])
         summed = np.bincount(self.hess_unique_inverse, weights=values,
                              minlength=self.hess_sparsity.nnz())
         return summed[self.hess_order]

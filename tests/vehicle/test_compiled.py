@@ -196,3 +196,39 @@ def test_a_bad_thread_count_is_one_line(monkeypatch):
             default_threads()
     monkeypatch.setenv(THREADS_ENV, "3")
     assert default_threads() == 3
+
+
+def test_compiled_steady_states_equal_the_numpy_differences(sedan):
+    """solve_batch(jacobian="compiled"): the same residual and forward differences in compiled
+    C (vehicle.compiled.steady) give the numpy path's steady states, batch tyres included;
+    and each case is its own steady state (an independent scalar solve with exact jacobian)."""
+    from vehicle import steady_state
+    factors = np.linspace(0.8, 1.2, 5)                       # 5: not a whole number of lanes
+    front = sedan.tyre_front.variant(cornering_stiffness=factors)
+    model = vehicle.single_track(sedan.with_tyres(front=front))
+    targets = np.linspace(1.0, 5.0, 5)
+    runs = {jacobian: steady_state.solve_batch(model, 22.0, "lateral_acceleration", targets,
+                                               steps=2, jacobian=jacobian)
+            for jacobian in ("differences", "compiled")}
+    assert runs["compiled"].converged.all() and runs["differences"].converged.all()
+    np.testing.assert_allclose(runs["compiled"].steer_angle_rad,
+                               runs["differences"].steer_angle_rad, rtol=1e-10)
+    np.testing.assert_allclose(runs["compiled"].x, runs["differences"].x, rtol=1e-9,
+                               atol=1e-9)
+    one = sedan.with_tyres(front=sedan.tyre_front.variant(cornering_stiffness=factors[1]))
+    alone = steady_state.solve(vehicle.single_track(one), 22.0, "lateral_acceleration",
+                               targets[1])
+    assert abs(alone.steer_angle_rad - runs["compiled"].steer_angle_rad[1]) < 1e-9
+    # a steer beyond the steering's reach is refused per case, not evaluated
+    far = steady_state.solve_batch(model, 22.0, "lateral_acceleration",
+                                   np.array([2.0, 2.0, 2.0, 2.0, 40.0]), jacobian="compiled")
+    assert far.converged.tolist() == [True, True, True, True, False]
+    assert "unreachable target" in far.reason[4]
+
+
+def test_compiled_steady_states_without_a_compiler_are_one_line(sedan, monkeypatch):
+    from vehicle import steady_state
+    monkeypatch.setenv(compiled.COMPILER_ENV, "none")
+    model = vehicle.single_track(sedan)
+    with pytest.raises(compiled.CompiledUnavailable, match="no C compiler"):
+        steady_state.solve_batch(model, 22.0, "steer", np.zeros(2), jacobian="compiled")

@@ -40,14 +40,21 @@ and -ffast-math change it by under 7 % (and fast-math would break the NaN tests)
 Cephes atan/tan (two divisions each) were 35 % slower than libmvec; AVX2 (4 lanes) 1.5x slower;
 the Python loop of a closed-loop controller costs within the noise at M >= 1000.
 
+**Other equations on the same lanes.** :func:`compile_map` evaluates any CasADi SX function
+of column inputs at M points: the steady states of a sweep's chunk (:mod:`.steady`:
+``vehicle.steady_state.solve_batch(..., jacobian="compiled")``, the residual and its
+forward differences in one call; the sweep's "auto" uses it from 1 000 cases a chunk), the
+condensed optimal-control problem's interval functions (scenarios.ocp.condensed, W intervals at
+once) and the tyre forces of the benchmark.
+
 **Availability.** No C compiler (``VEHICLE_CC`` names one, ``VEHICLE_CC=none`` hides it: the
 way tests simulate a machine without one), a model that cannot be evaluated symbolically, or a
 failed build raise :class:`CompiledUnavailable` with the reason; ``simulate_batch(...,
 backend="auto")`` then runs numpy and says why (a warning and ``result.backend_reason``).
 
 Modules: :mod:`.machine` (compiler, cache directory, cores, lanes), :mod:`.codegen` (the step on
-symbols and its C), :mod:`.build` (compile once, cache, load) and :mod:`.integrator` (a batch's
-steps on the library).
+symbols and its C), :mod:`.build` (compile once, cache, load), :mod:`.integrator` (a batch's
+steps on the library; compile_map) and :mod:`.steady` (the steady states' residual).
 """
 
 from vehicle.compiled.build import _LOADED, FLAGS, Library, build, cached_library
@@ -55,6 +62,7 @@ from vehicle.compiled.codegen import (FORMAT_VERSION, GAMMA_ROS2, lane_function,
                                       map_source, step_functions, symbolic_model)
 from vehicle.compiled.integrator import (SINGLE_CASE_LANES, CompiledIntegrator, compile_map,
                                          integrator, is_loaded, lanes_for)
+from vehicle.compiled.steady import SteadyMap, steady_map
 from vehicle.compiled.machine import (CACHE_ENV, COMPILER_ENV, THREADS_ENV, WIDTH_ENV,
                                       CompiledUnavailable, cache_directory, default_threads,
                                       find_compiler, machine_width)
@@ -64,4 +72,4 @@ __all__ = ["CompiledUnavailable", "CompiledIntegrator", "integrator", "find_comp
            "compile_map", "is_loaded", "default_threads", "lanes_for", "build", "Library",
            "cached_library", "lane_function", "map_source", "machine_width",
            "CACHE_ENV", "COMPILER_ENV", "THREADS_ENV", "WIDTH_ENV", "FLAGS", "FORMAT_VERSION",
-           "GAMMA_ROS2", "SINGLE_CASE_LANES"]
+           "GAMMA_ROS2", "SINGLE_CASE_LANES", "SteadyMap", "steady_map"]

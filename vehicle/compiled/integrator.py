@@ -174,20 +174,29 @@ def integrator(model, method="ros2", warm=False, compiler=None,
     """The model's compiled integrator for batches of ``cases`` (kept on the model: built once
     per method, warm start and lanes; the library itself is cached on disk).
     CompiledUnavailable if it cannot be had."""
-    cache = model.__dict__.setdefault("_compiled_integrators", {})
     width = None if cases is None else lanes_for(cases)
     key = (method, bool(warm), compiler or find_compiler(), width)
+    return kept(model, "_compiled_integrators", key, _SHARED, 32,
+                lambda: CompiledIntegrator(model, method, warm, compiler, width))
+
+
+def kept(model, slot: str, key, shared: dict, limit: int, make):
+    """``model.__dict__[slot][key]``, made once: by ``make()``, or, for a model with batch tyres,
+    as ``.for_model(model)`` of the one made for another model of the same structure
+    (:func:`.codegen.structure_key`: a sweep's chunks differ only in their cases' coefficients),
+    kept in the process-wide dict ``shared`` (at most ``limit`` entries)."""
+    cache = model.__dict__.setdefault(slot, {})
     if key not in cache:
-        structure = structure_key(model)        # batch tyres: shared by a sweep's chunks
-        shared = None if structure is None else _SHARED.get((structure, key))
-        if shared is not None:
-            cache[key] = shared.for_model(model)
+        structure = structure_key(model)
+        made = None if structure is None else shared.get((structure, key))
+        if made is not None:
+            cache[key] = made.for_model(model)
         else:
-            cache[key] = CompiledIntegrator(model, method, warm, compiler, width)
+            cache[key] = make()
             if structure is not None:
-                if len(_SHARED) >= 32:
-                    _SHARED.pop(next(iter(_SHARED)))
-                _SHARED[(structure, key)] = cache[key]
+                if len(shared) >= limit:
+                    shared.pop(next(iter(shared)))
+                shared[(structure, key)] = cache[key]
     return cache[key]
 
 
@@ -202,8 +211,10 @@ _SHARED: dict = {}
 
 
 def compile_map(function, compiler=None):
-    """A Python callable f(*arrays) -> tuple of arrays evaluating ``function`` (scalar inputs
-    and outputs, SX) at every point of equal-length 1-D arrays, compiled (cached on disk).
+    """A Python callable f(*arrays) -> tuple of arrays evaluating ``function`` (SX; dense
+    column inputs and outputs) at M points, compiled (cached on disk): an input of n rows is
+    an (n, M) array (a 1-row input may be a 1-D (M,) array), an output of n entries (a matrix
+    column by column) comes back as (n, M), or (M,) for a scalar output.
     CompiledUnavailable if there is no compiler."""
     compiler = require_compiler(compiler)
     with LOCK:
@@ -215,16 +226,24 @@ def compile_map(function, compiler=None):
     handle.vd_map.argtypes = [ctypes.c_long, ctypes.c_int, P, P]
     handle.vd_map.restype = None
     n_in, n_out = function.n_in(), function.n_out()
+    rows_in = [function.numel_in(i) for i in range(n_in)]
+    rows_out = [function.numel_out(i) for i in range(n_out)]
 
     def evaluate(*arrays, threads=None):
-        arrays = np.broadcast_arrays(*[np.asarray(a, dtype=float) for a in arrays])
-        M = arrays[0].size
+        if len(arrays) != n_in:
+            raise TypeError(f"{function.name()}: {len(arrays)} inputs; expected {n_in}")
+        arrays = [np.asarray(a, dtype=float) for a in arrays]
+        M = max([a.shape[-1] for a in arrays if a.ndim] or [1])
         Mp = -(-M // width) * width
-        inputs = [_pad(a.reshape(1, M), Mp) for a in arrays]
-        outputs = [np.empty((1, Mp)) for _ in range(n_out)]
-        in_pointers = (ctypes.c_void_p * n_in)(*[a.ctypes.data for a in inputs])
+        inputs = [_pad(np.broadcast_to(a[None, :] if a.ndim == 1 else a, (rows, M)), Mp)
+                  for a, rows in zip(arrays, rows_in)]
+        outputs = [np.empty((rows, Mp)) for rows in rows_out]
+        in_pointers = (ctypes.c_void_p * max(n_in, 1))(*[a.ctypes.data for a in inputs])
         out_pointers = (ctypes.c_void_p * n_out)(*[o.ctypes.data for o in outputs])
         handle.vd_map(Mp, _threads(threads, Mp, width), ctypes.cast(in_pointers, P),
                       ctypes.cast(out_pointers, P))
-        return tuple(o[0, :M] for o in outputs)
+        return tuple(o[0, :M] if rows == 1 else o[:, :M]
+                     for o, rows in zip(outputs, rows_out))
+    evaluate.cached = entry.cached         # read by scenarios.ocp.condensed
+    evaluate.width = width
     return evaluate

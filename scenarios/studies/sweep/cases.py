@@ -29,6 +29,10 @@ __all__ = ["evaluate_chunk", "evaluator", "grouped", "base_parameters", "case_gr
            "batch_backend",
            "DEFAULT_TIME_STEP_S", "OUTPUT_INTERVAL_S"]
 
+# "auto" solves a chunk's steady states on the compiled residual from this many cases on (a
+# first build costs about 4 s, the numpy differences about 1 ms a case, the compiled ones
+# 0.3 ms: benchmarks/bench_sweep.py, two-track)
+AUTO_COMPILED_STEADY_CASES = 1000
 DEFAULT_TIME_STEP_S = 0.005   # the step steer's batch step (benchmarks/bench_sweep.py: accuracy)
 OUTPUT_INTERVAL_S = 0.01      # time histories kept for the metrics (interpolated)
 
@@ -194,15 +198,13 @@ def registered_scenario_group(p, front, rear, part, spec):
 # --------------------------------------------------------------------------------------------
 # Batch step steer (ISO 7401)
 
-def straight_running(model: Model, speed_m_s: float, m: int) -> tuple[np.ndarray, np.ndarray]:
+def straight_running(model: Model, speed_m_s: float, m: int,
+                     backend: str = "numpy") -> tuple[np.ndarray, np.ndarray]:
     """(X0 (n, M), longitudinal force command (M,)): every case's straight running at the speed,
     the steady state with the steer held at 0 (:func:`vehicle.steady_state.solve_batch`; each
-    case with its own tyres when they hold arrays). ScenarioError if a case has none."""
-    from vehicle import steady_state
-    # forward differences always: a case's numbers then do not depend on whether its chunk's
-    # tyres hold arrays, and no CasADi function is built per group of vehicle parameters
-    state = steady_state.solve_batch(model, speed_m_s, "steer", np.zeros(m),
-                                     jacobian="differences")
+    case with its own tyres when they hold arrays). ScenarioError if a case has none.
+    backend: the sweep's (:func:`steady_solve`)."""
+    state = steady_solve(model, speed_m_s, "steer", np.zeros(m), backend)
     if not state.converged.all():
         raise ScenarioError(f"no straight running at {speed_m_s:g} m/s: "
                             f"{state.reason[~state.converged][0]}")
@@ -210,16 +212,38 @@ def straight_running(model: Model, speed_m_s: float, m: int) -> tuple[np.ndarray
 
 
 def steer_for_lateral_acceleration(model: Model, speed_m_s: float, target_m_s2: float,
-                                   m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                                   m: int, backend: str = "numpy"
+                                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(steer (M,) [rad], ok (M,), reason (M,)): the road-wheel steer angle of each case's
     steady turn at lateral acceleration target_m_s2 and constant speed
     (:func:`vehicle.steady_state.solve_batch`, natural continuation in two steps from straight
     running; a case fails with "unreachable target: ..." where there is none)."""
-    from vehicle import steady_state
-    state = steady_state.solve_batch(model, speed_m_s, "lateral_acceleration",
-                                     np.full(m, float(target_m_s2)), steps=2,
-                                     jacobian="differences")
+    state = steady_solve(model, speed_m_s, "lateral_acceleration",
+                         np.full(m, float(target_m_s2)), backend, steps=2)
     return state.steer_angle_rad, state.converged, state.reason
+
+
+def steady_solve(model: Model, speed_m_s: float, mode: str, values: np.ndarray, backend: str,
+                 steps: int = 1):
+    """:func:`vehicle.steady_state.solve_batch` of a chunk with forward-difference jacobians
+    always (a case's numbers then do not depend on whether its chunk's tyres hold arrays, and
+    no CasADi function is built per group of vehicle parameters): of the numpy residual
+    (backend "numpy"), or of the compiled one (``jacobian="compiled"``, backend "compiled"; "auto"
+    where it can be had and the chunk has AUTO_COMPILED_STEADY_CASES cases or more, or its map is
+    built already). The two agree to round-off (1e-13 in the steer)."""
+    from vehicle import steady_state
+    from vehicle.compiled import CompiledUnavailable
+    from vehicle.compiled.steady import is_built
+    if backend == "compiled" or (backend == "auto" and (
+            len(values) >= AUTO_COMPILED_STEADY_CASES or is_built(model, mode))):
+        try:
+            return steady_state.solve_batch(model, speed_m_s, mode, values, steps=steps,
+                                            jacobian="compiled")
+        except CompiledUnavailable:
+            if backend == "compiled":
+                raise
+    return steady_state.solve_batch(model, speed_m_s, mode, values, steps=steps,
+                                    jacobian="differences")
 
 
 def step_steer_group(p, front, rear, part, spec):
@@ -230,9 +254,11 @@ def step_steer_group(p, front, rear, part, spec):
     speed = s["speed_m_s"]
     model = build_model(p.with_tyres(front=apply_factors(p.tyre_front, front),
                                      rear=apply_factors(p.tyre_rear, rear)), spec.model)
-    x0, force = straight_running(model, speed, m)
+    backend = batch_backend(spec)
+    x0, force = straight_running(model, speed, m, backend)
     steer, ok, reason = steer_for_lateral_acceleration(model, speed,
-                                                       s["lateral_acceleration_m_s2"], m)
+                                                       s["lateral_acceleration_m_s2"], m,
+                                                       backend)
     steer = np.where(ok, steer, 0.0)
     t0, ramp = s["steer_start_s"], s["ramp_duration_s"]
 
@@ -253,7 +279,7 @@ def step_steer_group(p, front, rear, part, spec):
     # the spec's backend ("auto": compiled C where a compiler is found, vehicle.compiled)
     result = vehicle.simulate_batch(model, x0, s["duration_s"], dt, controller,
                                     save_every=save_every, warm_start_loads=True,
-                                    backend=batch_backend(spec))
+                                    backend=backend)
     return _step_steer_metrics(result, steer, ok, reason, t0 + 0.5 * ramp)
 
 
