@@ -610,11 +610,13 @@ def solve_batch(model: Model, speed_m_s: ArrayLike, mode: str, values: npt.Array
     arrays (M,). Natural continuation in ``steps`` equal steps of the target from guess (z
     (nz, M); default :func:`initial_guess` at the first step's kinematic steer and yaw rate).
     jacobian: "exact" (the mapped :func:`casadi_function`; scalar tyres only), "differences"
-    (forward differences of the numpy rhs, step 1e-7 max(1, |z|)), "compiled" (F and the exact
-    J of every case in one call of compiled C, :mod:`vehicle.compiled.steady`: any tyres,
-    CompiledUnavailable without a compiler; measured 10 000 two-track cases: benchmarks/
-    bench_sweep.py) or "auto" (exact when the tyres are scalar, else differences). A case converges when the max-norm of F is <= 10 tolerance at every step
-    and the sign of det(dF/dz) stays that of the first step; reason says why one failed.
+    (forward differences of the numpy rhs, step 1e-7 max(1, |z|)), "compiled" (the same
+    residual and the same differences, every case and column in one call of compiled C,
+    :mod:`vehicle.compiled.steady`: any tyres; CompiledUnavailable without a compiler; about
+    3x faster on 10 000 two-track cases, benchmarks/bench_sweep.py) or "auto" (exact when the
+    tyres are scalar, else differences). A case converges when the max-norm of F is <= 10
+    tolerance at every step and the sign of det(dF/dz) stays that of the first step; reason says
+    why one failed.
     """
     _check(mode, held_speed)
     values = np.atleast_1d(np.asarray(values, dtype=float))

@@ -51,14 +51,16 @@ def _interval_functions(problem: Problem, xs, us, tau, Cm, Dm, Bm):
     newton(w, z, k, h, theta)            -> [R; R_z^-1 R] (the residual and the Newton step)
     outputs(w, z, k, h, theta)           -> Phi = [end (scaled), dt, path]
     first(w, z, k, h, theta)             -> [vec(dPhi/dw); vec(R_z^-1)], dPhi/dw = Phi_w + Phi_z z_w
-    second(w, z, k, h, theta, c)         -> the upper triangle of the reduced Hessian
+    second(w, z, k, h, theta, c, vec(R_z^-1))
+                                         -> the upper triangle of the reduced Hessian
                                             [I; z_w]^T d^2(c^T Phi + nu^T R)/d(w,z)^2 [I; z_w]
     guess(w, k, h, theta)                -> z from one explicit Euler step to each point
 
     The implicit-function theorem's pieces (z_w = -R_z^-1 R_w, nu = -R_z^-T Phi_z^T c and the
     reduction by [I; z_w]) are part of the generated code: R_z^-1 by CasADi's symbolic QR
-    (``casadi.solve``: no pivoting needed), so that the NLP callbacks do no per-interval
-    linear algebra in numpy (they did: a third of a solve's time, benchmarks/bench_ocp.py).
+    (``casadi.solve``: no pivoting needed) in "first", handed to "second", so that the NLP
+    callbacks do no per-interval inverses or Hessian reductions in numpy (they did: about a
+    third of a solve's time, benchmarks/bench_ocp.py).
     """
     model = problem.model
     nx, nu, d = model.n_states, model.n_controls, len(tau) - 1
@@ -90,8 +92,11 @@ def _interval_functions(problem: Problem, xs, us, tau, Cm, Dm, Bm):
     hessian = ca.hessian(ca.dot(c, Phi) + ca.dot(nu_, R), wz)[0]
     inverse = ca.solve(ca.densify(R_z), ca.SX.eye(z.numel()))
     z_w = -ca.mtimes(inverse, R_w)
-    multipliers = -ca.mtimes(inverse.T, ca.mtimes(Phi_z.T, c))
-    T = ca.vertcat(ca.SX.eye(w.numel()), z_w)
+    # the second-order function takes R_z^-1 as an input (the first-order function's, at the
+    # same point): the symbolic QR is generated once, in "first" (half the C to compile)
+    given = ca.SX.sym("inverse", z.numel(), z.numel())
+    multipliers = -ca.mtimes(given.T, ca.mtimes(Phi_z.T, c))
+    T = ca.vertcat(ca.SX.eye(w.numel()), -ca.mtimes(given, R_w))
     reduced = ca.substitute(ca.mtimes([T.T, hessian, T]), nu_, multipliers)
     upper = ca.vertcat(*[reduced[i, j] for j in range(w.numel()) for i in range(j + 1)])
     dense = lambda m: ca.vec(ca.densify(m))
@@ -104,7 +109,7 @@ def _interval_functions(problem: Problem, xs, us, tau, Cm, Dm, Bm):
         "newton": (base, ca.vertcat(R, ca.mtimes(inverse, R))),
         "outputs": (base, Phi),
         "first": (base, ca.vertcat(dense(Phi_w + ca.mtimes(Phi_z, z_w)), dense(inverse))),
-        "second": (base + [c], upper),
+        "second": (base + [c, ca.vec(given)], upper),
         "guess": ([w, k, h, theta], euler),
     }, Phi.numel()
 
@@ -131,7 +136,7 @@ class _Mapped:
             try:
                 self._lanes = compile_map(function)
                 self.kind, self.cached = "compiled", bool(self._lanes.cached)
-            except (CompiledUnavailable, OSError) as error:
+            except (CompiledUnavailable, OSError, RuntimeError) as error:   # RuntimeError: CasADi
                 if evaluation == "compiled":
                     raise OCPError(f"condensed collocation: the compiled evaluation is not "
                                    f"available ({error})") from error
@@ -373,13 +378,15 @@ class Condensed:
         return z if np.abs(R).max() < 1e3 * NEWTON_TOLERANCE else None
 
     def _first(self, v, theta, point):
-        """dPhi/dw (N, m, nw) at the point (computed once; R_z^-1 kept for the chord method)."""
+        """(dPhi/dw (N, m, nw), R_z^-1 (N, nz^2) column by column) at the point (computed
+        once; R_z^-1 also kept for the chord method)."""
         if point.first is None:
             W, th = self._stage_inputs(v, theta)
             out = self.functions["first"](self._rows(W, point.z, th))
             N, m, nw, nz = self.N, self.m, self.nw, self.nz
-            point.first = out[:, :m * nw].reshape(N, nw, m).transpose(0, 2, 1)  # column-major
-            self._last_inverse = out[:, m * nw:].reshape(N, nz, nz).transpose(0, 2, 1)
+            inverse = out[:, m * nw:]
+            point.first = (out[:, :m * nw].reshape(N, nw, m).transpose(0, 2, 1), inverse)
+            self._last_inverse = inverse.reshape(N, nz, nz).transpose(0, 2, 1)
         return point.first
 
     # ---- the NLP functions -------------------------------------------------------------------
@@ -396,7 +403,7 @@ class Condensed:
 
     def grad_f(self, v, theta):
         point = self.point(v, theta)
-        dPhi = self._first(v, theta, point)
+        dPhi = self._first(v, theta, point)[0]
         grad = np.zeros(self.n_var)
         grad[:self.N * self.nw] = self.time_weight * dPhi[:, self.nx, :].ravel()
         _, quadratic = self._quadratic(v)
@@ -404,7 +411,7 @@ class Condensed:
 
     def jac_g(self, v, theta):
         point = self.point(v, theta)
-        dPhi = self._first(v, theta, point)
+        dPhi = self._first(v, theta, point)[0]
         nx = self.nx
         block = np.concatenate([-dPhi[:, :nx, :], dPhi[:, nx + 1:, :]], axis=1)  # (N, ng, nw)
         values = np.concatenate([block.ravel(), np.ones(self.N * nx)])
@@ -417,7 +424,8 @@ class Condensed:
         c = np.concatenate([-lam[:, :nx], np.full((N, 1), sigma * self.time_weight),
                             lam[:, nx:]], axis=1)                           # (N, m)
         W, th = self._stage_inputs(v, theta)
-        reduced = self.functions["second"](self._rows(W, point.z, th, c))  # (N, upper of nw)
+        inverse = self._first(v, theta, point)[1]
+        reduced = self.functions["second"](self._rows(W, point.z, th, c, inverse))
         values = np.concatenate([reduced[:, self.upper_order].ravel(),
                                  sigma * self.hess_q_values])
         summed = np.bincount(self.hess_unique_inverse, weights=values,

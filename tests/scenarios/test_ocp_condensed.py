@@ -143,8 +143,10 @@ def test_compiled_and_casadi_evaluations_agree():
     rng = np.random.default_rng(2)
     for name in a.functions:
         stages = 0.5 + 0.1 * rng.normal(size=(6, a.functions[name].n_in))
+        # libmvec's vector atan/tan against libm's: a few units in the last place, which the
+        # symbolic inverse of R_z at these random (not collocation) stages amplifies to ~1e-12
         np.testing.assert_allclose(a.functions[name](stages), b.functions[name](stages),
-                                   rtol=1e-12, atol=1e-12)
+                                   rtol=1e-10, atol=1e-10, err_msg=name)
 
 
 def test_one_build_with_mu_as_parameter_equals_rebuilt_problems():

@@ -232,3 +232,55 @@ def test_compiled_steady_states_without_a_compiler_are_one_line(sedan, monkeypat
     model = vehicle.single_track(sedan)
     with pytest.raises(compiled.CompiledUnavailable, match="no C compiler"):
         steady_state.solve_batch(model, 22.0, "steer", np.zeros(2), jacobian="compiled")
+
+
+def test_compiled_steady_states_of_scalar_tyres_equal_the_exact_solve(sedan):
+    """Scalar tyres: no coefficient is an input of the compiled residual (theta has 0 rows); its
+    differences land on the steady states of the exact-jacobian Newton."""
+    from vehicle import steady_state
+    model = vehicle.single_track(sedan)
+    targets = np.array([0.5, 3.0, 6.0])
+    compiled_run = steady_state.solve_batch(model, 25.0, "lateral_acceleration", targets,
+                                            steps=2, jacobian="compiled")
+    exact = steady_state.solve_batch(model, 25.0, "lateral_acceleration", targets, steps=2,
+                                     jacobian="exact")
+    assert compiled_run.converged.all() and exact.converged.all()
+    np.testing.assert_allclose(compiled_run.steer_angle_rad, exact.steer_angle_rad, rtol=1e-9)
+
+
+def test_the_sweeps_auto_steady_states_choose_by_size_structure_and_compiler(sedan,
+                                                                              monkeypatch):
+    """scenarios.studies.sweep.cases.steady_solve: "auto" compiles from the threshold on when
+    the chunk's structure serves the other chunks (shared), not for a one-off vehicle group,
+    and falls back to the numpy differences without a compiler; the steady states agree."""
+    from scenarios.studies.sweep import cases
+    from vehicle.compiled.steady import is_built
+    front = sedan.tyre_front.variant(cornering_stiffness=np.array([0.9, 1.1]))
+    make = lambda: vehicle.single_track(sedan.with_tyres(front=front))   # noqa: E731
+    monkeypatch.setattr(cases, "AUTO_COMPILED_STEADY_CASES", 2)
+    one_off = make()
+    plain = cases.steady_solve(one_off, 22.0, "steer", np.zeros(2), "auto", shared=False)
+    assert not is_built(one_off, "steer")
+    shared = make()
+    fast = cases.steady_solve(shared, 22.0, "steer", np.zeros(2), "auto", shared=True)
+    assert is_built(shared, "steer")
+    np.testing.assert_allclose(fast.x, plain.x, rtol=1e-9, atol=1e-9)
+    monkeypatch.setenv(compiled.COMPILER_ENV, "none")
+    fallback = make()
+    again = cases.steady_solve(fallback, 22.0, "steer", np.zeros(2), "auto", shared=True)
+    assert not is_built(fallback, "steer")
+    np.testing.assert_array_equal(again.x, plain.x)
+    with pytest.raises(compiled.CompiledUnavailable, match="no C compiler"):
+        cases.steady_solve(fallback, 22.0, "steer", np.zeros(2), "compiled")
+
+
+def test_compile_map_refuses_sparse_functions_and_misshapen_inputs():
+    import casadi as ca
+    x = ca.SX.sym("x", 2)
+    with pytest.raises(ValueError, match="output 0 not dense"):
+        compiled.compile_map(ca.Function("sparse", [x], [ca.vertcat(x[0], ca.SX(1, 1))]))
+    run = compiled.compile_map(ca.Function("square", [x], [x * x]))
+    np.testing.assert_array_equal(run(np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]))[0],
+                                  [[1.0, 4.0, 9.0], [16.0, 25.0, 36.0]])
+    with pytest.raises(ValueError, match=r"input 0 has shape \(3,\); expected \(2, 3\)"):
+        run(np.array([1.0, 2.0, 3.0]))

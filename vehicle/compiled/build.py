@@ -26,9 +26,14 @@ from vehicle.compiled.machine import (COMPILER_ENV, CompiledUnavailable, cache_d
 FLAGS = ["-O2", "-fPIC", "-shared", "-fno-math-errno", "-ffp-contract=off"]
 # -O3 and -ffp-contract=fast (FMA) measured within 3 % of these here (benchmarks/
 # bench_compiled.py); -ffast-math is not safe: the NaN tests of fmax/fmin/isfinite would go
+# compile_map's libraries (straight-line code, often large: the condensed OCP's interval
+# functions, the steady states): -O1 compiles in half the time of -O2 and runs as fast
+# (measured on the OCP's first- and second-order functions: 3.6 / 6.9 s vs 7.0 / 11.7 s to
+# compile, 0.26 / 0.38 ms a call at N = 150 with either)
+MAP_FLAGS = ["-O1"] + FLAGS[1:]
 
 
-def compile_library(compiler, source, target, width):
+def compile_library(compiler, source, target, width, flags=FLAGS):
     """Compile source into the shared library target; CompiledUnavailable with the compiler's
     message on failure. Tries with OpenMP, then without."""
     folder = os.path.dirname(target)
@@ -41,7 +46,7 @@ def compile_library(compiler, source, target, width):
     errors = []
     try:
         for openmp in (["-fopenmp"], []):
-            command = [compiler, *FLAGS, *arch, *openmp, c_path, "-o", temporary,
+            command = [compiler, *flags, *arch, *openmp, c_path, "-o", temporary,
                        "-Wl,-z,defs", *libraries]
             try:
                 run = subprocess.run(command, capture_output=True, text=True, timeout=900)
@@ -50,7 +55,7 @@ def compile_library(compiler, source, target, width):
                 continue
             if run.returncode == 0:
                 os.replace(temporary, target)
-                return " ".join(command[:1] + FLAGS + arch + openmp)
+                return " ".join(command[:1] + list(flags) + arch + openmp)
             errors.append(run.stderr.strip().splitlines()[-1] if run.stderr.strip() else
                           f"exit status {run.returncode}")
     finally:
@@ -88,13 +93,14 @@ class Cached:
     command: str
 
 
-def cached_library(source_for, width, compiler, prefix="vd") -> Cached:
+def cached_library(source_for, width, compiler, prefix="vd", flags=FLAGS) -> Cached:
     """The library of ``source_for(width)`` (C source text) in the cache directory, compiled
-    there first if it is missing (with W = 1 lanes when the vector build fails: no libmvec)."""
+    there first (with ``flags``) if it is missing (with W = 1 lanes when the vector build
+    fails: no libmvec)."""
     start = time.perf_counter()
     source = source_for(width)
     generate = time.perf_counter() - start
-    key = hashlib.sha256("\n".join([source, compiler, " ".join(FLAGS), platform.machine(),
+    key = hashlib.sha256("\n".join([source, compiler, " ".join(flags), platform.machine(),
                                     platform.processor(), cpu_model()]).encode()
                          ).hexdigest()[:24]
     target = os.path.join(cache_directory(), f"{prefix}_{key}.so")
@@ -105,24 +111,24 @@ def cached_library(source_for, width, compiler, prefix="vd") -> Cached:
             if not cached:
                 begin = time.perf_counter()
                 try:
-                    command = _compile_beside(compiler, source, target, width)
+                    command = _compile_beside(compiler, source, target, width, flags)
                 except CompiledUnavailable:
                     if width == 1:
                         raise
                     width = 1                            # no vector library: plain C lanes
-                    command = _compile_beside(compiler, source_for(1), target, 1)
+                    command = _compile_beside(compiler, source_for(1), target, 1, flags)
                 compile_time = time.perf_counter() - begin
     if cached:
         width = _stored_width(target, width)
     return Cached(target, width, key, cached, generate, compile_time, command)
 
 
-def _compile_beside(compiler, source, target, width):
+def _compile_beside(compiler, source, target, width, flags=FLAGS):
     """compile_library, the source kept beside the library (written first: a process that
     finds the library finds its source, and with it the lanes)."""
     with open(target[:-3] + ".c", "w") as handle:
         handle.write(source)
-    return compile_library(compiler, source, target, width)
+    return compile_library(compiler, source, target, width, flags)
 
 
 def _stored_width(target, width):

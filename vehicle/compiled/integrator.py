@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from vehicle.compiled.build import LOCK, build, cached_library, require_compiler
+from vehicle.compiled.build import LOCK, MAP_FLAGS, build, cached_library, require_compiler
 from vehicle.compiled.codegen import map_source, step_functions, structure_key, theta_values
 from vehicle.compiled.machine import (CompiledUnavailable, default_threads, find_compiler,
                                       machine_width)
@@ -217,9 +217,16 @@ def compile_map(function, compiler=None):
     column by column) comes back as (n, M), or (M,) for a scalar output.
     CompiledUnavailable if there is no compiler."""
     compiler = require_compiler(compiler)
+    sparse = [f"input {i}" for i in range(function.n_in())
+              if not function.sparsity_in(i).is_dense()]
+    sparse += [f"output {i}" for i in range(function.n_out())
+               if not function.sparsity_out(i).is_dense()]
+    if sparse:      # the generated code indexes nonzeros, the arrays hold every entry
+        raise ValueError(f"compile_map({function.name()}): {', '.join(sparse)} not dense; "
+                         f"expected dense columns (casadi.densify)")
     with LOCK:
         entry = cached_library(lambda w: map_source(function, w), machine_width(compiler),
-                               compiler, "vd_map")
+                               compiler, "vd_map", MAP_FLAGS)
         handle = ctypes.CDLL(entry.path)
     width = entry.width
     P = ctypes.c_void_p
@@ -232,11 +239,17 @@ def compile_map(function, compiler=None):
     def evaluate(*arrays, threads=None):
         if len(arrays) != n_in:
             raise TypeError(f"{function.name()}: {len(arrays)} inputs; expected {n_in}")
+        # a 1-row input: any array of the M points (or a number); n rows: (n, M) (or a number)
         arrays = [np.asarray(a, dtype=float) for a in arrays]
-        M = max([a.shape[-1] for a in arrays if a.ndim] or [1])
-        Mp = -(-M // width) * width
-        inputs = [_pad(np.broadcast_to(a[None, :] if a.ndim == 1 else a, (rows, M)), Mp)
+        arrays = [a.reshape(1, -1) if rows == 1 and a.ndim else a
                   for a, rows in zip(arrays, rows_in)]
+        M = max([a.shape[-1] for a in arrays if a.ndim] or [1])
+        for i, (a, rows) in enumerate(zip(arrays, rows_in)):
+            if a.ndim and a.shape != (rows, M):
+                raise ValueError(f"{function.name()}: input {i} has shape {a.shape}; expected "
+                                 f"({rows}, {M}) or a number")
+        Mp = -(-M // width) * width
+        inputs = [_pad(np.broadcast_to(a, (rows, M)), Mp) for a, rows in zip(arrays, rows_in)]
         outputs = [np.empty((rows, Mp)) for rows in rows_out]
         in_pointers = (ctypes.c_void_p * max(n_in, 1))(*[a.ctypes.data for a in inputs])
         out_pointers = (ctypes.c_void_p * n_out)(*[o.ctypes.data for o in outputs])

@@ -22,8 +22,9 @@ import time
 import numpy as np
 
 from vehicle.compiled.codegen import structure_key, symbolic_model, theta_values
+from vehicle.compiled.build import require_compiler
 from vehicle.compiled.integrator import compile_map, kept
-from vehicle.compiled.machine import CompiledUnavailable
+from vehicle.compiled.machine import CompiledUnavailable, find_compiler
 
 
 class SteadyMap:
@@ -32,21 +33,22 @@ class SteadyMap:
     def __init__(self, model, mode: str, held_speed: str, compiler=None):
         import casadi as ca
         from vehicle import steady_state
+        compiler = require_compiler(compiler)          # before any symbolic work
         start = time.perf_counter()
         try:
             sym, theta, _ = symbolic_model(model)
-            function = steady_state.casadi_function(sym, mode, held_speed=held_speed,
-                                                    parameters=theta)
+            z = ca.SX.sym("z", len(steady_state.unknowns(sym)))
+            p = ca.SX.sym("p", 2)
+            F = steady_state.residual(sym, z, p[0], mode, p[1], held_speed=held_speed)
         except CompiledUnavailable:
             raise
         except Exception as error:  # noqa: BLE001 - a model that is not symbolic
             raise CompiledUnavailable(f"the steady-state equations cannot be evaluated on "
                                       f"CasADi symbols: {type(error).__name__}: {error}") from None
-        z, p = ca.SX.sym("z", function.size1_in(0)), ca.SX.sym("p", 2)
-        F, _ = function(z, p, theta)
         self.symbolic_time_s = time.perf_counter() - start
-        self.nz = function.size1_in(0)
-        self._run = compile_map(ca.Function("steady_map", [z, p, theta], [F]), compiler)
+        self.nz = z.numel()
+        self._run = compile_map(ca.Function("steady_map", [z, p, theta], [ca.densify(F)]),
+                                compiler)
         self.theta_values = theta_values(model)
 
     def for_model(self, model) -> "SteadyMap":
@@ -88,7 +90,8 @@ def steady_map(model, mode: str, held_speed: str = "path", compiler=None) -> Ste
     """The model's compiled steady-state map (kept on the model; for batch tyres shared by
     every model of the same structure, :func:`.codegen.structure_key`, e.g. a sweep's chunks).
     CompiledUnavailable when it cannot be had."""
-    return kept(model, "_steady_compiled", (mode, held_speed, compiler), _SHARED, 16,
+    key = (mode, held_speed, compiler or find_compiler())
+    return kept(model, "_steady_compiled", key, _SHARED, 16,
                 lambda: SteadyMap(model, mode, held_speed, compiler))
 
 
@@ -98,7 +101,7 @@ _SHARED: dict = {}
 def is_built(model, mode: str, held_speed: str = "path", compiler=None) -> bool:
     """True when :func:`steady_map` has this model's map ready (built for it, or for another
     model of the same structure: a sweep's earlier chunk)."""
-    key = (mode, held_speed, compiler)
+    key = (mode, held_speed, compiler or find_compiler())
     if key in model.__dict__.get("_steady_compiled", {}):
         return True
     if not _SHARED:

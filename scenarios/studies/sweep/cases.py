@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 __all__ = ["evaluate_chunk", "evaluator", "grouped", "base_parameters", "case_groups",
            "vehicle_changes", "registered_scenario_group", "step_steer_group", "step_steer_cases",
            "steady_state_cases", "straight_running", "steer_for_lateral_acceleration",
+           "steady_solve", "AUTO_COMPILED_STEADY_CASES",
            "batch_backend",
            "DEFAULT_TIME_STEP_S", "OUTPUT_INTERVAL_S"]
 
@@ -198,13 +199,13 @@ def registered_scenario_group(p, front, rear, part, spec):
 # --------------------------------------------------------------------------------------------
 # Batch step steer (ISO 7401)
 
-def straight_running(model: Model, speed_m_s: float, m: int,
-                     backend: str = "numpy") -> tuple[np.ndarray, np.ndarray]:
+def straight_running(model: Model, speed_m_s: float, m: int, backend: str = "numpy",
+                     shared: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """(X0 (n, M), longitudinal force command (M,)): every case's straight running at the speed,
     the steady state with the steer held at 0 (:func:`vehicle.steady_state.solve_batch`; each
     case with its own tyres when they hold arrays). ScenarioError if a case has none.
-    backend: the sweep's (:func:`steady_solve`)."""
-    state = steady_solve(model, speed_m_s, "steer", np.zeros(m), backend)
+    backend, shared: as :func:`steady_solve`."""
+    state = steady_solve(model, speed_m_s, "steer", np.zeros(m), backend, shared=shared)
     if not state.converged.all():
         raise ScenarioError(f"no straight running at {speed_m_s:g} m/s: "
                             f"{state.reason[~state.converged][0]}")
@@ -212,30 +213,33 @@ def straight_running(model: Model, speed_m_s: float, m: int,
 
 
 def steer_for_lateral_acceleration(model: Model, speed_m_s: float, target_m_s2: float,
-                                   m: int, backend: str = "numpy"
+                                   m: int, backend: str = "numpy", shared: bool = True
                                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(steer (M,) [rad], ok (M,), reason (M,)): the road-wheel steer angle of each case's
     steady turn at lateral acceleration target_m_s2 and constant speed
     (:func:`vehicle.steady_state.solve_batch`, natural continuation in two steps from straight
     running; a case fails with "unreachable target: ..." where there is none)."""
     state = steady_solve(model, speed_m_s, "lateral_acceleration",
-                         np.full(m, float(target_m_s2)), backend, steps=2)
+                         np.full(m, float(target_m_s2)), backend, steps=2, shared=shared)
     return state.steer_angle_rad, state.converged, state.reason
 
 
 def steady_solve(model: Model, speed_m_s: float, mode: str, values: np.ndarray, backend: str,
-                 steps: int = 1):
+                 steps: int = 1, shared: bool = True):
     """:func:`vehicle.steady_state.solve_batch` of a chunk with forward-difference jacobians
-    always (a case's numbers then do not depend on whether its chunk's tyres hold arrays, and
-    no CasADi function is built per group of vehicle parameters): of the numpy residual
-    (backend "numpy"), or of the compiled one (``jacobian="compiled"``, backend "compiled"; "auto"
-    where it can be had and the chunk has AUTO_COMPILED_STEADY_CASES cases or more, or its map is
-    built already). The two agree to round-off (1e-13 in the steer)."""
+    always (a case's numbers then do not depend on whether its chunk's tyres hold arrays): of
+    the numpy residual (backend "numpy"), or of the compiled one (``jacobian="compiled"``,
+    :mod:`vehicle.compiled.steady`; backend "compiled"). "auto" takes the compiled one where a
+    C compiler is found and either its map is built already or the chunk has
+    AUTO_COMPILED_STEADY_CASES cases or more and ``shared`` (its model's structure serves the
+    sweep's other chunks: no vehicle parameter swept, whose every group would compile anew).
+    The two agree to round-off (3e-14 rad in the steer, benchmarks/bench_sweep.py)."""
     from vehicle import steady_state
-    from vehicle.compiled import CompiledUnavailable
+    from vehicle.compiled import CompiledUnavailable, find_compiler
     from vehicle.compiled.steady import is_built
-    if backend == "compiled" or (backend == "auto" and (
-            len(values) >= AUTO_COMPILED_STEADY_CASES or is_built(model, mode))):
+    compiled = backend == "compiled" or (backend == "auto" and find_compiler() is not None and (
+        is_built(model, mode) or (shared and len(values) >= AUTO_COMPILED_STEADY_CASES)))
+    if compiled:
         try:
             return steady_state.solve_batch(model, speed_m_s, mode, values, steps=steps,
                                             jacobian="compiled")
@@ -255,10 +259,11 @@ def step_steer_group(p, front, rear, part, spec):
     model = build_model(p.with_tyres(front=apply_factors(p.tyre_front, front),
                                      rear=apply_factors(p.tyre_rear, rear)), spec.model)
     backend = batch_backend(spec)
-    x0, force = straight_running(model, speed, m, backend)
+    shared = not vehicle_changes(part)          # tyre factors only: one structure, all chunks
+    x0, force = straight_running(model, speed, m, backend, shared)
     steer, ok, reason = steer_for_lateral_acceleration(model, speed,
                                                        s["lateral_acceleration_m_s2"], m,
-                                                       backend)
+                                                       backend, shared)
     steer = np.where(ok, steer, 0.0)
     t0, ramp = s["steer_start_s"], s["ramp_duration_s"]
 
