@@ -16,20 +16,23 @@ from IPOPT/FATROP's statistics), then the ratios condensed/lifted of solve time 
 the difference in T and J (the benchmark compares T at the same N and scheme; issue 17 asks 1e-6).
 Also a sweep over mu (one build, NLP parameter) against rebuilding the NLP per value.
 
-Measured (2 cores shared with other jobs; load average 1.7-10, so wall times were 1-3x CPU):
-lifted IPOPT 49 iterations, CPU 0.9-1.1 s; condensed IPOPT 46 iterations, CPU 0.53-0.75 s
-(ratio 0.55-0.68), build 0.1 s from the cache (3 s compiling the first time) against 10 s, T and
-J equal to 6e-7 s (two local solutions of the same NLP within IPOPT's tol 1e-8; FATROP on the
-lifted NLP lands on the condensed one's T to 1e-9). What bounds the condensed solve: of 0.65 s
-CPU, 0.24 s is IPOPT/MUMPS on the 1 206-variable KKT system, 0.10 s the compiled interval
-functions, the rest the Python/numpy side of the callbacks (batched 18 x 18 inverses, reduced
-Hessians). FATROP on the condensed stages (nx 7, nu 2, measured with a CasADi rootfinder
-prototype) spent 1.3 ms per search direction against 8.8 ms lifted, but CasADi's FATROP interface
-takes no user derivative functions (only IPOPT's has grad_f/jac_g/hess_lag), and the
-rootfinder's own derivatives cost 44 ms per Hessian (12 ms jit-compiled, after a 7-min build):
-the C interval functions fed to a stage-wise solver are the way left to 0.1 s.
-Sweeps (mu 0.9 ... 1.0 in steps of 0.005, N = 150): neighbour starts 19-30 iterations against
-44-57 cold, 0.30 s CPU a value against 0.63, T within 2e-6 s of the cold solves.
+Measured (2 cores, quiet, session 4): lifted IPOPT 49 iterations, 0.95-0.98 s; FATROP on the lifted
+NLP 51 iterations, 1.17 s (8.3 ms per search direction); condensed IPOPT 46 iterations, 0.40-0.56 s
+(ratio 0.59 to lifted in one run), T and J equal to the lifted NLP's to 6e-7 / 3e-7 s. The condensed
+interval functions now carry the implicit-function theorem's pieces (R_z^-1 by symbolic QR, z_w,
+the multipliers, the reduced Hessian, the Newton step) and run on vehicle.compiled's 8 vector lanes
+(3.4-4.5x CasADi's scalar C per function); a cold build of them 9 s, then cached. What bounds the
+condensed solve now: IPOPT with MUMPS itself, about 0.2-0.3 s of it (46 iterations on the 1 206-variable
+KKT system); a 0.1-s solve needs a stage-wise solver on the condensed stages. FATROP on the condensed
+stages (nx 7, nu 2, measured with a CasADi rootfinder prototype) spent 1.3 ms per search direction,
+but CasADi's FATROP interface takes no user derivative functions (only IPOPT's has grad_f/jac_g/
+hess_lag), and the rootfinder's own derivatives cost 44 ms per Hessian; CasADi's jit of the lifted
+NLP for FATROP generates 13 MB (expand=False) to 50 MB (expand=True) of C that gcc -O1 had not
+compiled after 8 minutes. IPOPT options (mu_strategy adaptive, probing, no NLP scaling, MUMPS
+scaling off, mu_init 1e-2): same iterations, within the noise.
+Sweeps: over mu 0.9 ... 0.95 (1-D), neighbour starts 22 iterations against 45 cold, T within
+7.7e-7 s of the cold solves; through the sweep engine, 40 Latin-hypercube variants of (mu, B) cold
+on 2 workers 11.3-11.9 s (0.28-0.30 s a variant: 1 000 in 4.7-4.9 min; target 3 min not met).
 """
 
 from __future__ import annotations

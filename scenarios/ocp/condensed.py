@@ -38,6 +38,7 @@ from scenarios.ocp.problem import OCPError, Problem, SolverOptions, scaled_state
 __all__ = ["Condensed", "build", "EVALUATIONS"]
 
 EVALUATIONS = ("auto", "compiled", "casadi")
+AUTO_COMPILE_MIN_INTERVALS = 100   # "auto": compile the interval functions from this N on
 NEWTON_TOLERANCE = 1e-12     # max |scaled collocation residual| (residuals are h f / x_scale)
 NEWTON_ITERATIONS = 30
 
@@ -122,7 +123,8 @@ class _Mapped:
     once into vehicle.compiled's cache directory under the hash of its source, a file lock
     between processes; measured 3.4-4.5x CasADi's scalar C on 8 lanes for the Newton, first- and
     second-order functions at N = 150). Else CasADi's SX virtual machine mapped over the N
-    intervals (no C compiler, or ``evaluation="casadi"``)."""
+    intervals (no C compiler, ``evaluation="casadi"``, or "auto" below
+    AUTO_COMPILE_MIN_INTERVALS with nothing in the cache)."""
 
     def __init__(self, name, inputs, output, intervals, evaluation):
         flat_in = ca.vertcat(*inputs)
@@ -133,8 +135,12 @@ class _Mapped:
         start = time.perf_counter()
         if evaluation in ("auto", "compiled"):
             from vehicle.compiled import CompiledUnavailable, compile_map
+            # "auto" compiles for N >= AUTO_COMPILE_MIN_INTERVALS only (a first compilation of
+            # the six functions takes about 9 s, more than a small problem's solves save),
+            # and loads what is in the cache already for any N
+            build = evaluation == "compiled" or intervals >= AUTO_COMPILE_MIN_INTERVALS
             try:
-                self._lanes = compile_map(function)
+                self._lanes = compile_map(function, missing="compile" if build else "refuse")
                 self.kind, self.cached = "compiled", bool(self._lanes.cached)
             except (CompiledUnavailable, OSError, RuntimeError) as error:   # RuntimeError: CasADi
                 if evaluation == "compiled":

@@ -311,7 +311,8 @@ def scaled_state_bounds(problem: Problem, xs):
 class SolverOptions:
     """solver: "ipopt" or "fatrop"; tolerance: the solver's tol; max_iterations; extra: further
     plugin options (dict, passed to the solver as they are); evaluation (condensed collocation):
-    "auto" (compiled C when a compiler is found, else CasADi's SX map), "compiled", "casadi"."""
+    "auto" (compiled C when a compiler is found and N >= 100 or the C is in the cache, else
+    CasADi's SX map: scenarios.ocp.condensed.AUTO_COMPILE_MIN_INTERVALS), "compiled", "casadi"."""
 
     solver: str = "ipopt"
     tolerance: float = 1e-8

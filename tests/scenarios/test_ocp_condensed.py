@@ -137,9 +137,12 @@ def test_compiled_and_casadi_evaluations_agree():
     xs, us = _scales(problem)
     mesh, curvature = problem.road.mesh(6)
     args = (problem, xs, us, mesh, curvature, collocation_coefficients(3, "legendre"))
-    a = condensed.Condensed(*args, evaluation="auto")
+    from vehicle.compiled import find_compiler
+    if find_compiler() is None:
+        pytest.skip("no C compiler on this machine")
+    a = condensed.Condensed(*args, evaluation="compiled")
     b = condensed.Condensed(*args, evaluation="casadi")
-    assert b.evaluation == "casadi"
+    assert a.evaluation == "compiled" and b.evaluation == "casadi"
     rng = np.random.default_rng(2)
     for name in a.functions:
         stages = 0.5 + 0.1 * rng.normal(size=(6, a.functions[name].n_in))

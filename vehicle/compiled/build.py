@@ -93,10 +93,11 @@ class Cached:
     command: str
 
 
-def cached_library(source_for, width, compiler, prefix="vd", flags=FLAGS) -> Cached:
+def cached_library(source_for, width, compiler, prefix="vd", flags=FLAGS,
+                   missing="compile") -> Cached:
     """The library of ``source_for(width)`` (C source text) in the cache directory, compiled
     there first (with ``flags``) if it is missing (with W = 1 lanes when the vector build
-    fails: no libmvec)."""
+    fails: no libmvec); ``missing="refuse"``: CompiledUnavailable instead of compiling."""
     start = time.perf_counter()
     source = source_for(width)
     generate = time.perf_counter() - start
@@ -105,6 +106,8 @@ def cached_library(source_for, width, compiler, prefix="vd", flags=FLAGS) -> Cac
                          ).hexdigest()[:24]
     target = os.path.join(cache_directory(), f"{prefix}_{key}.so")
     command, compile_time, cached = "", 0.0, os.path.exists(target)
+    if not cached and missing == "refuse":
+        raise CompiledUnavailable("not compiled yet (not in the cache)")
     if not cached:
         with _file_lock(target[:-3] + ".lock"):
             cached = os.path.exists(target)          # another process compiled it meanwhile

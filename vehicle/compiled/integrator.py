@@ -210,12 +210,13 @@ _SHARED: dict = {}
 # any CasADi Function over many points (benchmarks: the tyre's forces)
 
 
-def compile_map(function, compiler=None):
+def compile_map(function, compiler=None, missing="compile"):
     """A Python callable f(*arrays) -> tuple of arrays evaluating ``function`` (SX; dense
     column inputs and outputs) at M points, compiled (cached on disk): an input of n rows is
     an (n, M) array (a 1-row input may be a 1-D (M,) array), an output of n entries (a matrix
     column by column) comes back as (n, M), or (M,) for a scalar output.
-    CompiledUnavailable if there is no compiler."""
+    CompiledUnavailable if there is no compiler (or, with ``missing="refuse"``, when the library
+    is not in the cache yet: load, never compile)."""
     compiler = require_compiler(compiler)
     sparse = [f"input {i}" for i in range(function.n_in())
               if not function.sparsity_in(i).is_dense()]
@@ -226,7 +227,7 @@ def compile_map(function, compiler=None):
                          f"expected dense columns (casadi.densify)")
     with LOCK:
         entry = cached_library(lambda w: map_source(function, w), machine_width(compiler),
-                               compiler, "vd_map", MAP_FLAGS)
+                               compiler, "vd_map", MAP_FLAGS, missing)
         handle = ctypes.CDLL(entry.path)
     width = entry.width
     P = ctypes.c_void_p
