@@ -31,8 +31,9 @@ NLP for FATROP generates 13 MB (expand=False) to 50 MB (expand=True) of C that g
 compiled after 8 minutes. IPOPT options (mu_strategy adaptive, probing, no NLP scaling, MUMPS
 scaling off, mu_init 1e-2): same iterations, within the noise.
 Sweeps: over mu 0.9 ... 0.95 (1-D), neighbour starts 22 iterations against 45 cold, T within
-7.7e-7 s of the cold solves; through the sweep engine, 40 Latin-hypercube variants of (mu, B) cold
-on 2 workers 11.3-11.9 s (0.28-0.30 s a variant: 1 000 in 4.7-4.9 min; target 3 min not met).
+7.7e-7 s of the cold solves; through the sweep engine, Latin-hypercube variants of (mu, B) cold on
+2 workers: 40 in 7.6 s (0.19 s a variant), and 1 000 measured directly (BENCH_OCP_SWEEP_CASES=1000)
+in 206.5 s = 3.4 min, none failed, 44 iterations median (target 3 min not met).
 """
 
 from __future__ import annotations
