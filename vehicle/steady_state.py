@@ -562,11 +562,11 @@ def batched_newton(z: np.ndarray, g: np.ndarray, J: np.ndarray,
     return z, norm, g, J
 
 
-def _batch_residual(model, z, speed, mode, values, held_speed, compiled=None):
+def _batch_residual(model, z, speed, mode, values, held_speed, compiled=None, jacobian=False):
     """F (nz, M) with the columns whose steer is beyond the steering's reach (or not finite)
-    set to inf (model.control would reject them). ``compiled``: a
-    :class:`vehicle.compiled.steady.SteadyMap` (then the pair (F, J (M, nz, nz)) from it) or its
-    ``residual`` (F from it)."""
+    set to inf (model.control would reject them); from ``compiled`` (a
+    :class:`vehicle.compiled.steady.SteadyMap`) when given, with ``jacobian`` the pair (F, J
+    (M, nz, nz)) of its forward differences (J NaN in the rejected columns)."""
     z_layout = unknowns(model)
     steer_row = z_layout.steer_angle_rad
     outside = ~(np.abs(z[steer_row]) <= model.params.max_steer_rad)
@@ -575,16 +575,17 @@ def _batch_residual(model, z, speed, mode, values, held_speed, compiled=None):
     safe[:, ~np.all(np.isfinite(safe), axis=0)] = 0.0
     J = None
     with np.errstate(all="ignore"):
-        if compiled is not None:
-            F = compiled(safe, speed, values)
-            F, J = F if isinstance(F, tuple) else (F, None)
-        else:
+        if compiled is None:
             F = np.asarray(residual(model, safe, speed, mode, values, held_speed=held_speed),
                            dtype=float)
+        elif jacobian:
+            F, J = compiled(safe, speed, values)
+        else:
+            F = compiled.residual(safe, speed, values)
     F = np.broadcast_to(F, (F.shape[0], z.shape[1])).copy()
     rejected = outside | ~np.all(np.isfinite(z), axis=0)
     F[:, rejected] = np.inf
-    if J is None:
+    if not jacobian:
         return F
     J[rejected] = np.nan          # as the differences of an infinite residual
     return F, J
@@ -651,14 +652,12 @@ def solve_batch(model: Model, speed_m_s: ArrayLike, mode: str, values: npt.Array
         compiled = steady_map(model, mode, held_speed)
 
     def residual_of(point, level):
-        if compiled is None:
-            return _batch_residual(model, point, speed, mode, level, held_speed)
-        return _batch_residual(model, point, speed, mode, level, held_speed,
-                               compiled.residual)
+        return _batch_residual(model, point, speed, mode, level, held_speed, compiled)
 
     def g_and_J(point, level):
         if compiled is not None:
-            return _batch_residual(model, point, speed, mode, level, held_speed, compiled)
+            return _batch_residual(model, point, speed, mode, level, held_speed, compiled,
+                                   jacobian=True)
         g = _batch_residual(model, point, speed, mode, level, held_speed)
         if jacobian == "exact":
             function = _exact_batch(model, mode, held_speed, m)

@@ -145,6 +145,19 @@ def symbolic_model(model):
     return _rebuild(model, params), theta, theta_values(model)
 
 
+def symbolically(what: str, build):
+    """``build()``, which evaluates a model's equations on CasADi symbols; a model that cannot
+    be (a numeric-only branch, an unsupported tyre) raises CompiledUnavailable naming ``what``
+    and the reason."""
+    try:
+        return build()
+    except CompiledUnavailable:
+        raise
+    except Exception as error:  # noqa: BLE001 - a model that is not symbolic
+        raise CompiledUnavailable(f"{what} cannot be evaluated on CasADi symbols: "
+                                  f"{type(error).__name__}: {error}") from None
+
+
 def _entries_solver(entries, h):
     """The numpy path's solver of W = I - h J, on lists of SX scalars."""
     return linear_solver(entries, h)

@@ -9,9 +9,9 @@ import time
 import numpy as np
 
 from vehicle.compiled.build import LOCK, MAP_FLAGS, build, cached_library, require_compiler
-from vehicle.compiled.codegen import map_source, step_functions, structure_key, theta_values
-from vehicle.compiled.machine import (CompiledUnavailable, default_threads, find_compiler,
-                                      machine_width)
+from vehicle.compiled.codegen import (map_source, step_functions, structure_key, symbolically,
+                                      theta_values)
+from vehicle.compiled.machine import default_threads, find_compiler, machine_width
 
 class CompiledIntegrator:
     """One model's compiled step (method, warm start): :meth:`stepper` advances every case
@@ -19,13 +19,8 @@ class CompiledIntegrator:
 
     def __init__(self, model, method="ros2", warm=False, compiler=None, width=None):
         start = time.perf_counter()
-        try:
-            first, later, theta, values, nl = step_functions(model, method, warm)
-        except CompiledUnavailable:
-            raise
-        except Exception as error:  # noqa: BLE001 - a model that is not symbolic
-            raise CompiledUnavailable(f"the model's equations cannot be evaluated on CasADi "
-                                      f"symbols: {type(error).__name__}: {error}") from None
+        first, later, theta, values, nl = symbolically(
+            "the model's equations", lambda: step_functions(model, method, warm))
         self.symbolic_time_s = time.perf_counter() - start
         self.library = build(first, later, nl, compiler, width)
         self.n_states, self.n_inputs, self.n_loads = first.size1_in(0), first.size1_in(1), nl

@@ -21,10 +21,10 @@ import time
 
 import numpy as np
 
-from vehicle.compiled.codegen import structure_key, symbolic_model, theta_values
+from vehicle.compiled.codegen import structure_key, symbolic_model, symbolically, theta_values
 from vehicle.compiled.build import require_compiler
 from vehicle.compiled.integrator import compile_map, kept
-from vehicle.compiled.machine import CompiledUnavailable, find_compiler
+from vehicle.compiled.machine import find_compiler
 
 
 class SteadyMap:
@@ -35,16 +35,14 @@ class SteadyMap:
         from vehicle import steady_state
         compiler = require_compiler(compiler)          # before any symbolic work
         start = time.perf_counter()
-        try:
+
+        def equations():
             sym, theta, _ = symbolic_model(model)
             z = ca.SX.sym("z", len(steady_state.unknowns(sym)))
             p = ca.SX.sym("p", 2)
             F = steady_state.residual(sym, z, p[0], mode, p[1], held_speed=held_speed)
-        except CompiledUnavailable:
-            raise
-        except Exception as error:  # noqa: BLE001 - a model that is not symbolic
-            raise CompiledUnavailable(f"the steady-state equations cannot be evaluated on "
-                                      f"CasADi symbols: {type(error).__name__}: {error}") from None
+            return z, p, theta, F
+        z, p, theta, F = symbolically("the steady-state equations", equations)
         self.symbolic_time_s = time.perf_counter() - start
         self.nz = z.numel()
         self._run = compile_map(ca.Function("steady_map", [z, p, theta], [ca.densify(F)]),
