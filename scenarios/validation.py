@@ -305,6 +305,11 @@ def load_vehicle(vehicle_name: str, front_tyre: str, rear_tyre: str, where: str)
     import vehicle
     own = lambda name: None if name == "vehicle" else name  # noqa: E731
     try:
-        return vehicle.load(vehicle_name).with_tyres(front=own(front_tyre), rear=own(rear_tyre))
+        if vehicle_name == "vd_ocp_1_car":   # the VD-OCP-1 car on the project's parameters
+            from scenarios.ocp.models import vd_ocp_1_car
+            base = vd_ocp_1_car()
+        else:
+            base = vehicle.load(vehicle_name)
+        return base.with_tyres(front=own(front_tyre), rear=own(rear_tyre))
     except Exception as error:  # noqa: BLE001 - a VehicleError or TyreError: bad spec input
         raise ScenarioError(f"{where}: {one_line(error)}") from None

@@ -514,7 +514,10 @@ class SingleTrack(Model):
                 bk, vx, vy, yaw_rate, ax_body, ay_body, steer,
                 {"front": (alpha_f, load_f, fx_f, fy_f), "rear": (alpha_r, load_r, fx_r, fy_r)},
                 drag, rolling, residual,
-                extra=(("longitudinal_force_command_n", force), ("slip_ratio_front", kappa_f),
+                extra=(("longitudinal_force_command_n", force),
+                       ("longitudinal_force_command_front_n", command_f + 0.0 * vx),
+                       ("longitudinal_force_command_rear_n", command_r + 0.0 * vx),
+                       ("slip_ratio_front", kappa_f),
                        ("slip_ratio_rear", kappa_r), ("aligning_torque_front_n_m", mz_f),
                        ("aligning_torque_rear_n_m", mz_r)))
             o["steering_wheel_angle_rad"] = p.steering.ratio * steer

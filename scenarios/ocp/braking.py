@@ -43,8 +43,10 @@ MF87 combined slip, via scenarios.ocp.models) in this OCP. With the benchmark's 
 (-15 kN) IPOPT hit 3000 iterations (about 4 minutes at N = 30): the command runs beyond the tyres'
 pure-slip peak, where that model holds the force at 0.999 D, a flat spot. With the bound at
 -10 kN it converges in 11 iterations (15 s to build the expanded NLP) but brakes at that bound
-all along, so the answer is the bound's, not the tyre's; a path constraint of the axle command
-against its peak D(Fz) is needed first.
+all along, so the answer is the bound's, not the tyre's. scenarios.ocp.models now bounds each
+wheel's command by 0.98 of its tyre's peak D(Fz) (COMMAND_UTILISATION_LIMIT), with which the
+VD-OCP-1 corner on that single track converges (70 iterations at N = 30); this braking OCP has not
+been moved onto it yet.
 """
 
 from __future__ import annotations

@@ -10,8 +10,9 @@
 
 The same car data (VD-OCP-1: m, Iz, lf, lr, h, drag, rear drive, 70 % front braking) are put
 into the project's vehicle parameters (scenarios.ocp.models.vd_ocp_1_car); the road, bounds,
-costs and power limit are the benchmark's. Each model is warm-started from the previous one's
-optimum. The project models are solved without SX expansion (their MF87 equations are large;
+costs and power limit are the benchmark's. Each project model starts from the benchmark model's
+optimum (measured: the two-track from the single track's optimum took 316 iterations, from the
+benchmark's 62, to the same T). The project models are solved without SX expansion (their MF87 equations are large;
 see ocp.SolverOptions.expand).
 """
 
@@ -47,8 +48,6 @@ def fidelity(intervals: int = 30, models=MODELS, solver: str = "ipopt"):
         label = ("project single track, bakker1987, MF87 combined slip" if kind == "single_track"
                  else "project two track, bakker1987, wheel loads + wheel spin")
         runs.append((label, result))
-        if result.success:
-            guess = result
     return runs
 
 

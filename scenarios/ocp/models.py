@@ -13,7 +13,14 @@ ds/dt = (vx cos xi - vy sin xi)/(1 - n kappa), dn/dt = vx sin xi + vy cos xi,
 dxi/dt = r - kappa ds/dt (VD-OCP-1, section 2).
 
 No friction ellipse is imposed: the tyre model limits the forces itself (the paper's combined
-slip). The power limit Fx vx <= P_max is the one path constraint.
+slip). The power limit Fx vx <= P_max is a path constraint; on the single track so is each wheel's
+share of the force command against its tyre's pure-slip peak, |F_cmd,wheel| <= 0.98 D(Fz): that
+model turns the command into slip through the tyre's inverse (``Tyre.slip_ratio_for_force``),
+which holds a command beyond the peak at 0.999 D (``tyre.mf87.FORCE_RATIO_MAX``), a flat spot on
+which IPOPT ran 3 000 iterations without converging (results/vd_ocp_1_fidelity.json before
+this bound); the margin to 0.999 keeps the slip's slope in the command moderate
+(COMMAND_UTILISATION_LIMIT, measured there).
+The two-track needs no such bound: its wheel torques spin the wheels, and the slip follows.
 """
 
 from __future__ import annotations
@@ -25,11 +32,23 @@ import numpy as np
 import casadi as ca
 
 from tyre import backend
+from tyre.mf87 import FORCE_RATIO_MAX
 
 from scenarios import ocp
 
 CURVILINEAR_STATES = ("lateral_offset_m", "heading_error_rad", "steer_angle_rad")
 CONTROL_NAMES = ("steer_rate_rad_s", "longitudinal_force_n")
+CORNERS = (("fl", "front"), ("fr", "front"), ("rl", "rear"), ("rr", "rear"))
+# a wheel's force command over its tyre's pure-slip peak on the single track (module
+# docstring). Measured on VD-OCP-1, N = 30, IPOPT from the benchmark's optimum: at the
+# inversion's own hold (FORCE_RATIO_MAX = 0.999) 3 000 iterations without convergence (lifted
+# and condensed); at 0.99 lifted 59 and condensed 74 iterations, but the same condensed NLP with
+# tyre factors as parameters (equal to round-off) ran past 400; at 0.98 lifted 70, condensed 52,
+# parametric condensed 52 (T = 6.535771 s, equal to 1e-15). d arcsin(r)/dr = 1/sqrt(1 - r^2), the
+# slip's slope in the command, is 22 at 0.999, 7 at 0.99, 5 at 0.98. The bound costs about 2 ms
+# of T per 1 % of command (6.53339 s at 0.99).
+COMMAND_UTILISATION_LIMIT = 0.98
+assert COMMAND_UTILISATION_LIMIT < FORCE_RATIO_MAX
 
 
 def vd_ocp_1_car(base="midsize_sedan", tyre_name="bakker1987"):
@@ -66,18 +85,45 @@ def curvilinear(m, power_limit_w: float = 150e3, name: str | None = None) -> ocp
             return ca.vertcat(*parts)
         return np.array([np.asarray(p, float) * np.ones_like(np.asarray(x[0], float)) for p in parts])
 
+    # the single track's force commands are bounded by its tyres' peaks (module docstring)
+    limited = "longitudinal_force_n" in m.input_names
+    last: list = []     # the last symbolic evaluation: (x, u, outputs), for path_values
+
     def derivatives(x, u, curvature):
         bk = backend.select(*[x[i] for i in range(nd + 3)], u[0], u[1])
         vx, vy, r = x[i_vx], x[i_vy], x[i_r]
         n, xi, delta = x[nd], x[nd + 1], x[nd + 2]
         inputs = m.control(delta, u[1])
-        dx = m.rhs(full_state(x, bk), inputs)
+        if limited and bk is backend.CASADI:
+            # one evaluation gives the derivatives and the outputs the path values read (the
+            # transcriptions ask for both at the same symbols): no second copy of the model
+            full = full_state(x, bk)
+            evaluation = m.evaluate([full[i] for i in range(m.n_states)],
+                                    [inputs[i] for i in range(m.n_inputs)], bk, outputs=True)
+            dx = evaluation.derivative
+            last[:] = [(x, u, evaluation.outputs)]
+        else:
+            dx = m.rhs(full_state(x, bk), inputs)
         ds = (vx * bk.cos(xi) - vy * bk.sin(xi)) / (1.0 - n * curvature)
         body = [dx[index[name]] for name in dynamic]
         return body + [vx * bk.sin(xi) + vy * bk.cos(xi), r - curvature * ds, u[0]], ds
 
     def path_values(x, u):
-        return [u[1] * x[i_vx] / power_limit_w]
+        power = [u[1] * x[i_vx] / power_limit_w]
+        if not limited:
+            return power
+        if last and last[0][0] is x and last[0][1] is u:
+            out = last[0][2]
+        else:
+            bk = backend.select(*[x[i] for i in range(nd + 3)], u[0], u[1])
+            out = m.outputs(full_state(x, bk), m.control(x[nd + 2], u[1]))
+        return power + [command_utilisation(out, corner, axle) for corner, axle in CORNERS]
+
+    def command_utilisation(out, corner, axle):
+        """A wheel's share of its axle's force command over its tyre's peak |Fx0| at its load."""
+        t = m.params.tyre_front if axle == "front" else m.params.tyre_rear
+        load = out[f"wheel_load_{corner}_n"]
+        return 0.5 * out[f"longitudinal_force_command_{axle}_n"] / t.peak_longitudinal_force(load)
 
     def outputs(x, u, curvature):
         x = np.asarray(x, float)
@@ -99,6 +145,9 @@ def curvilinear(m, power_limit_w: float = 150e3, name: str | None = None) -> ocp
                 use.append(force / tyre_object.peak_side_force(np.maximum(fz, 1.0)))
             result[f"friction_utilisation_{axle}"] = np.maximum(*use)
         result["power_fraction"] = u[1] * x[i_vx] / power_limit_w
+        if limited:
+            for corner, axle in CORNERS:
+                result[f"command_utilisation_{corner}"] = command_utilisation(out, corner, axle)
         return result
 
     scale = []
@@ -108,7 +157,9 @@ def curvilinear(m, power_limit_w: float = 150e3, name: str | None = None) -> ocp
         name=name or f"{m.name} ({m.params.tyre_front.name} tyres)",
         state_names=dynamic + CURVILINEAR_STATES, control_names=CONTROL_NAMES,
         time_derivatives=derivatives,
-        path_constraints=(ocp.PathConstraint("power_fraction", -math.inf, 1.0),),
+        path_constraints=(ocp.PathConstraint("power_fraction", -math.inf, 1.0),) + tuple(
+            ocp.PathConstraint(f"command_utilisation_{corner}", -COMMAND_UTILISATION_LIMIT,
+                               COMMAND_UTILISATION_LIMIT) for corner, _ in CORNERS if limited),
         path_values=path_values, outputs=outputs,
         state_scale=tuple(scale) + (3.0, 0.3, 0.2), control_scale=(1.0, 5000.0))
 
@@ -161,3 +212,45 @@ def problem(m, road: ocp.Road, intervals: int = 150, guess: ocp.OCPResult | None
         control_square_weights={"steer_rate_rad_s": 1e-4},
         control_rate_weights={"longitudinal_force_n": (1e-4, 1000.0)},
         initial_guess=initial_guess, lateral_offset_state="lateral_offset_m")
+
+
+def parametric(kind: str, params, factors, road: ocp.Road, intervals: int = 30,
+               guess: ocp.OCPResult | None = None, transcription=ocp.Transcription(),
+               **options) -> ocp.Problem:
+    """:func:`problem` on the project model ``kind`` ("single_track" | "two_track") of vehicle
+    parameters ``params``, with tyre factors as the NLP's parameters: ``factors`` are sweep names
+    (``front.Q``, ``rear.Q``, ``tyres.Q`` with Q one of the tyre's ``variant_quantities()``;
+    1 = the tyre as given), or a mapping of such names to values (the problem's
+    ``parameter_values``; else 1 each); the values per solve in ``ocp.solve(..., parameters=...)``.
+
+    The model's tyres take CasADi symbols for the factors (``Tyre.variant`` accepts them), so
+    a condensed NLP (``Transcription(condensed=True)``) is built once for every value; the
+    Opti formulation puts the problem's ``parameter_values`` into its equations when built.
+    The initial state is the straight running of the tyres at those values: the two-track's
+    wheel speeds depend on the tyres' slip stiffness (the single track's do not: it has none).
+    ``options``: :func:`problem`'s keywords (initial_speed_m_s, power_limit_w, ...)."""
+    from scenarios.studies.factors import build_model, with_factors
+
+    names = tuple(factors)
+    if not names:
+        raise ocp.OCPError("parametric: no factors given; use problem() for a fixed model")
+    values = ({n: float(v) for n, v in factors.items()} if hasattr(factors, "items")
+              else {n: 1.0 for n in names})
+    symbols = ca.SX.sym("tyre_factors", len(names))
+    power = options.get("power_limit_w", 150e3)
+
+    def model_at(at):   # the vehicle model with the factors at these values (floats or SX)
+        return build_model(with_factors(params, dict(zip(names, at))), kind)
+
+    base = problem(model_at([values[n] for n in names]), road, intervals, guess, **options,
+                   transcription=transcription)
+    label = base.model.name
+
+    def bind(at):
+        return curvilinear(model_at([float(at[n]) for n in names]), power, name=label)
+
+    symbolic = curvilinear(model_at([symbols[i] for i in range(len(names))]), power, name=label)
+    import dataclasses
+    model = dataclasses.replace(symbolic, parameter_names=names, parameter_symbols=symbols,
+                                bind=bind)
+    return dataclasses.replace(base, model=model, parameter_values=values)

@@ -313,23 +313,28 @@ def run_sweep(setup, values):
 # the sweep engine's hook: ``scenario = "vd_ocp_1"`` in a sweep spec (scenarios.studies.sweep)
 # --------------------------------------------------------------------------------------------
 SWEEP_SPEC_SETTINGS = {"N": 150, "start": "cold"}     # [settings] of a vd_ocp_1 sweep spec
+PROJECT_MODEL_INTERVALS = 30   # settings.N's default on a project model (as vd_ocp_1_fidelity)
 SWEEP_SPEC_METRICS = ("manoeuvre_time_s", "objective_s", "solver_iteration_count",
                       "solve_time_s", "neighbour_start", "minimum_speed_m_s", "exit_speed_m_s",
                       "max_constraint_violation_ratio")
 _BUILT: dict[tuple, ocp.Built] = {}     # one build per process and (N, swept names)
 
 
-def sweep_spec_settings(table: dict, where: str = "<spec>") -> dict:
+def sweep_spec_settings(table: dict, where: str = "<spec>", model: str = "benchmark") -> dict:
     """The [settings] of a ``scenario = "vd_ocp_1"`` sweep spec, checked: ``N`` (intervals, a
-    multiple of 3 in [3, 3000], default 150) and ``start`` ("cold" | "neighbour", default
-    "cold"); ScenarioError (one line, naming the key) otherwise."""
+    multiple of 3 in [3, 3000], default 150 on the benchmark's model, PROJECT_MODEL_INTERVALS
+    on a project model) and ``start`` ("cold" | "neighbour", default "cold"); ScenarioError
+    (one line, naming the key) otherwise."""
     from scenarios.errors import ScenarioError
 
     unknown = sorted(set(table) - set(SWEEP_SPEC_SETTINGS))
     if unknown:
         raise ScenarioError(f"{where}: unknown key settings.{unknown[0]} for scenario vd_ocp_1; "
                             f"expected one of {sorted(SWEEP_SPEC_SETTINGS)}")
-    values = {**SWEEP_SPEC_SETTINGS, **table}
+    defaults = dict(SWEEP_SPEC_SETTINGS)
+    if model != "benchmark":
+        defaults["N"] = PROJECT_MODEL_INTERVALS
+    values = {**defaults, **table}
     n = values["N"]
     if isinstance(n, bool) or not isinstance(n, int) or not 3 <= n <= 3000 or n % 3:
         raise ScenarioError(f"{where}: settings.N = {n!r} must be an integer multiple of 3 in "
@@ -374,7 +379,12 @@ def sweep_cases(inputs: dict, spec) -> dict:
     s apart, so T may differ from a cold solve's by that much. The chunk, not the executor,
     fixes the results either way.
     Metrics ``SWEEP_SPEC_METRICS``; a case whose solve does not succeed is failed with its
-    IPOPT status (and T, iterations) as the reason."""
+    IPOPT status (and T, iterations) as the reason.
+
+    ``sweep.model = "single_track" | "two_track"``: the same corner on a project model
+    (:func:`project_model_cases`)."""
+    if spec.model != "benchmark":
+        return project_model_cases(inputs, spec)
     settings = sweep_spec_settings(dict(spec.settings), spec.source)
     names = tuple(p.name for p in spec.parameters)
     for name in names:
@@ -414,3 +424,128 @@ def sweep_cases(inputs: dict, spec) -> dict:
                           f"(T = {result.manoeuvre_time_s:.6f} s)")
     out["failure"] = failure.astype(str)
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# the project's models (``sweep.model = "single_track" | "two_track"``)
+# --------------------------------------------------------------------------------------------
+_REFERENCE: dict[int, ocp.OCPResult] = {}   # the benchmark's optimum per N (every case's start)
+_PROJECT_BUILT: dict[tuple, ocp.Built] = {}   # single track: one condensed NLP per process
+# a project-model case's solver options: the Opti NLP unexpanded (the MF87 equations are large,
+# as in vd_ocp_1_fidelity), and an iteration cap (measured at N = 15 and 30 on the single track:
+# solves that converge take 29-116 iterations; one that does not ran all 3 000, 190 s)
+PROJECT_MODEL_OPTIONS = ocp.SolverOptions(expand=False, max_iterations=500)
+
+
+def _reference(intervals: int) -> ocp.OCPResult:
+    """The benchmark model's cold optimum at N (the start of every project-model case, as in
+    vd_ocp_1_fidelity: the project models' own constant guess starts at zero slip)."""
+    if intervals not in _REFERENCE:
+        _REFERENCE[intervals] = vd_ocp_1.solve(intervals=intervals)
+    return _REFERENCE[intervals]
+
+
+def project_model_cases(inputs: dict, spec) -> dict:
+    """One chunk of a ``scenario = "vd_ocp_1"`` sweep on a project model (``sweep.model``), the
+    spec's vehicle (default ``vd_ocp_1_car``: the benchmark's car data on the project's
+    parameters, scenarios.ocp.models.vd_ocp_1_car) and tyres; parameters are the batch
+    scenarios' tyre factors (``front.Q``, ``rear.Q``, ``tyres.Q``) and ``vehicle.FIELD``.
+
+    Every case starts from the benchmark model's optimum at the same N ("cold": the same start
+    for each case) or, with settings.start "neighbour", from the nearest solved case of its
+    chunk (a failed one retried from the benchmark's). A case that fails either way is tried
+    once more from its nearest solved case of the chunk (``neighbour_start`` 1 then), so that
+    the chunk, not the executor, fixes every answer. IPOPT stops at 500 iterations
+    (PROJECT_MODEL_OPTIONS): the single track's NLP converges from some starts and not from
+    others (module text of scenarios.ocp.models).
+    * single_track: one condensed NLP (scenarios.ocp.condensed) per vehicle group, with the tyre
+      factors as its NLP parameters (their CasADi symbols through ``Tyre.variant``), solved per
+      case;
+    * two_track: the Opti formulation built per case (its factors in the equations; about 1 s
+      against a solve of about 10 s at N = 30): the condensed Newton on the collocation states
+      does not converge from the benchmark's optimum there, since the wheel-spin states are
+      stiff over an interval (measured: the residual stalls at 13-15 from the Euler guess).
+    Metrics as :func:`sweep_cases`."""
+    from scenarios.ocp import models
+    from scenarios.studies.sweep.cases import grouped
+
+    settings = sweep_spec_settings(dict(spec.settings), spec.source, spec.model)
+    intervals = int(settings["N"])
+    tyre_names = tuple(p.name for p in spec.parameters if not p.name.startswith("vehicle."))
+    span = {p.name: max(p.high - p.low, 1e-12) for p in spec.parameters}
+    road = vd_ocp_1.road()
+
+    def group(params, front, rear, part, spec_):
+        m = len(next(iter(part.values())))
+        reference = _reference(intervals)
+        factors = [{n: float(np.asarray(part[n])[j]) for n in tyre_names} for j in range(m)]
+        built = None
+        if spec.model == "single_track" and tyre_names:
+            key = (intervals, tyre_names, repr(params))
+            if key not in _PROJECT_BUILT:
+                _PROJECT_BUILT.clear()      # one vehicle group's NLP at a time
+                _PROJECT_BUILT[key] = ocp.build(models.parametric(
+                    spec.model, params, tyre_names, road, intervals, guess=reference,
+                    transcription=ocp.Transcription(condensed=True)), PROJECT_MODEL_OPTIONS)
+            built = _PROJECT_BUILT[key]
+        out = {k: np.full(m, np.nan) for k in SWEEP_SPEC_METRICS}
+        failure = np.full(m, "", dtype=object)
+        solved: list[tuple[dict, ocp.OCPResult]] = []
+
+        def nearest(j):
+            distance = [sum(((f[n] - factors[j][n]) / span[n]) ** 2 for n in tyre_names)
+                        for f, _ in solved]
+            return solved[int(np.argmin(distance))][1]
+
+        def solve(j, warm):
+            return _solve_project_case(spec.model, params, factors[j], road, intervals,
+                                       reference, built, warm)
+
+        def record(j, result, warm):
+            vx = result.states["vx_m_s"]
+            row = {"manoeuvre_time_s": result.manoeuvre_time_s,
+                   "objective_s": result.objective_s,
+                   "solver_iteration_count": result.iterations,
+                   "solve_time_s": result.solve_time_s, "neighbour_start": float(warm),
+                   "minimum_speed_m_s": float(vx.min()), "exit_speed_m_s": float(vx[-1]),
+                   "max_constraint_violation_ratio": result.constraint_violation}
+            for name, value in row.items():
+                out[name][j] = value
+            failure[j] = "" if result.success else (
+                f"solver status {result.status} after {result.iterations} iterations "
+                f"(T = {result.manoeuvre_time_s:.6f} s)")
+            if result.success:
+                solved.append((factors[j], result))
+
+        retry = []
+        for j in range(m):
+            warm = nearest(j) if settings["start"] == "neighbour" and solved else None
+            result = solve(j, warm)
+            if warm is not None and not result.success:
+                result, warm = solve(j, None), None        # from the benchmark's optimum
+            if not result.success:
+                retry.append(j)
+            record(j, result, warm is not None)
+        for j in retry:   # the failures once more, from their nearest solved case
+            if solved:
+                result = solve(j, nearest(j))
+                if result.success:
+                    record(j, result, True)
+        out["failure"] = failure.astype(str)
+        return out
+
+    return grouped(group)(inputs, spec)
+
+
+def _solve_project_case(kind, params, factors, road, intervals, reference, built, warm):
+    """One project-model case: on the condensed NLP ``built`` (its parameters the factors) or
+    an Opti NLP built for these factors; from ``warm`` (a solved neighbour) or the benchmark's
+    optimum."""
+    from scenarios.ocp import models
+    from scenarios.studies.factors import build_model, with_factors
+
+    if built is not None:
+        return ocp.solve(built, parameters=factors, start=warm)
+    vehicle_model = build_model(with_factors(params, factors), kind)
+    problem = models.problem(vehicle_model, road, intervals, guess=warm or reference)
+    return ocp.solve(problem, PROJECT_MODEL_OPTIONS)

@@ -520,6 +520,14 @@ def solve(problem: Problem | Built, options: SolverOptions = SolverOptions(),
     # unknown or missing names refused, and the values checked by the model, before the solve
     theta = replace(built.problem, parameter_values=values).parameter_vector()
     built.problem.model.numeric(values)
+    if built.condensed is None and theta.size and not np.array_equal(
+            theta, built.problem.parameter_vector()):
+        # the Opti formulation puts the values into its equations when it is built
+        fixed = dict(zip(built.problem.model.parameter_names, built.problem.parameter_vector()))
+        raise OCPError(f"parameters {dict(zip(built.problem.model.parameter_names, theta))}: "
+                       f"this NLP ({built.problem.transcription.describe()}) was built with "
+                       f"{fixed} in its equations; build it again with those values, or use "
+                       f"Transcription(condensed=True), whose NLP takes them per solve")
     arguments = {"x0": built.x0, "lbg": built.lbg, "ubg": built.ubg}
     solver = built.solver
     if built.condensed is not None:
@@ -593,7 +601,10 @@ def _result(built: Built, solution, stats, solve_time, theta=None,
         u_points = U
         kap_points = built.curvature
     outputs = {}
-    if model.outputs is not None:
+    # a failed solve may end on non-finite points (e.g. IPOPT's Invalid_Number_Detected): no
+    # outputs then, the status says why (the model's outputs refuse non-finite states)
+    finite = bool(np.all(np.isfinite(points)) and np.all(np.isfinite(u_points)))
+    if model.outputs is not None and finite:
         outputs = {k: np.asarray(v, float) for k, v in model.outputs(points, u_points, kap_points).items()}
     path = {}
     if model.path_values is not None and model.path_constraints:

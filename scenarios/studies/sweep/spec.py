@@ -8,7 +8,7 @@ Format (TOML; every key is checked, an unknown key is a one-line error naming it
                                       #  scenario (braking_in_turn, ...: case by case, its own
                                       #  --set parameters in [settings]) | vd_ocp_1 (optimal
                                       #  control, see below) | "package.module:function"
-    model = "two_track"               # single_track | two_track
+    model = "two_track"               # single_track | two_track (vd_ocp_1: also benchmark)
     vehicle = "midsize_sedan"         # shipped vehicle name or a .toml path (relative to the spec)
     front_tyre = "bakker1987"         # shipped tyre name or a coefficient file path; "vehicle"
     rear_tyre = "bakker1987"          #  (the default) keeps the vehicle file's own tyres
@@ -70,6 +70,22 @@ per worker process and solved per case::
     high = 1.2                        #  load_sensitivity (q), rear_friction_ratio (mu_r/mu_f):
     count = 9                         #  values in their own units, not factors
 
+On the project's models: ``model = "single_track"`` or ``"two_track"`` under [sweep] solves the
+same corner on ``vehicle.single_track`` / ``vehicle.two_track``
+(:func:`scenarios.ocp.studies.project_model_cases`); ``vehicle`` (default ``"vd_ocp_1_car"``, the
+benchmark's car data on the project's parameters), ``front_tyre`` and ``rear_tyre`` apply, the
+parameters are the tyre factors and ``vehicle.FIELD`` of the batch scenarios, ``settings.N``
+defaults to 30. The single track's NLP is built once per vehicle group with the tyre factors as
+NLP parameters; the two-track's per case::
+
+    [sweep]
+    name = "ocp_single_track_grip"
+    scenario = "vd_ocp_1"
+    model = "single_track"            # benchmark (default) | single_track | two_track
+    [[parameter]]
+    name = "tyres.peak"               # a factor, 1 = the tyre as loaded
+    values = [0.9, 1.0, 1.1]
+
 Metrics: ``manoeuvre_time_s``, ``objective_s``, ``solver_iteration_count``, ``solve_time_s``,
 ``neighbour_start`` (1 when warm-started), ``minimum_speed_m_s``, ``exit_speed_m_s``,
 ``max_constraint_violation_ratio``; a solve that does not succeed is a failed case whose reason
@@ -99,14 +115,17 @@ from scenarios.validation import load_vehicle as load_parameters, one_line
 
 __all__ = ["SweepSpec", "SweepParameter", "StepSteerSettings", "SteadyStateSettings",
            "load_spec", "parse_spec", "shipped_specs", "spec_path", "SHIPPED_SPECS", "load_parameters", "one_line", "registered_scenarios",
-           "BATCH_SCENARIOS", "OCP_SCENARIOS", "DESIGNS", "MODELS", "SETTINGS_CLASSES"]
+           "BATCH_SCENARIOS", "OCP_SCENARIOS", "OCP_MODELS", "OCP_CAR", "DESIGNS", "MODELS",
+           "SETTINGS_CLASSES"]
 
 DESIGNS = ("grid", "latin_hypercube")
 SHIPPED_SPECS = Path(__file__).resolve().parents[2] / "data"   # scenarios/data
 MODELS = ("single_track", "two_track")
 BATCH_SCENARIOS = ("step_steer", "steady_state")   # evaluated a batch at a time (sweep.cases)
 OCP_SCENARIOS = {"vd_ocp_1": "scenarios.ocp.studies:sweep_cases"}   # optimal control: NLP
-_OCP_UNUSED_KEYS = ("model", "vehicle", "front_tyre", "rear_tyre", "backend")  # parameters
+_OCP_UNUSED_KEYS = ("vehicle", "front_tyre", "rear_tyre", "backend")  # parameters
+OCP_MODELS = ("benchmark",) + MODELS   # vd_ocp_1's sweep.model: its own car, or a project model
+OCP_CAR = "vd_ocp_1_car"   # the project-model OCP's default vehicle (scenarios.ocp.models)
 
 _SWEEP_KEYS = {"name", "scenario", "model", "vehicle", "front_tyre", "rear_tyre", "design",
                "samples", "seed", "chunk_size", "backend"}
@@ -267,10 +286,13 @@ def _backend(sweep: dict, where: str) -> str:
     return value
 
 
-def _check_parameter_name(name: str, scenario: str, where: str, label: str):
+def _check_parameter_name(name: str, scenario: str, where: str, label: str,
+                          ocp_model: str | None = None):
     """The form of a parameter name; a tyre quantity is checked against the spec's tyres
-    themselves (:func:`_check_tyre_quantities`), a vehicle field against VehicleParameters."""
-    if scenario in OCP_SCENARIOS:
+    themselves (:func:`_check_tyre_quantities`), a vehicle field against VehicleParameters.
+    vd_ocp_1 on its benchmark car takes the benchmark's own quantities; on a project model the
+    tyre quantities and vehicle fields of the batch scenarios."""
+    if scenario in OCP_SCENARIOS and ocp_model in (None, "benchmark"):
         from scenarios.ocp import studies
         studies.sweep_spec_parameter(name, where, label)
         return
@@ -321,13 +343,14 @@ def registered_scenarios() -> tuple[str, ...]:
     return tuple(e.name for e in registry.scenarios() if e.uses_vehicle)
 
 
-def _parse_parameter(entry, index: int, spec_design: str, scenario: str, where: str):
+def _parse_parameter(entry, index: int, spec_design: str, scenario: str, where: str,
+                     ocp_model: str | None = None):
     prefix = f"parameter[{index}]."
     if not isinstance(entry, dict):
         _fail(where, f"parameter[{index}] must be a table ([[parameter]])")
     _check_keys(entry, _PARAMETER_KEYS, where, prefix)
     name = _string(entry, "name", where, prefix)
-    _check_parameter_name(name, scenario, where, f"{prefix}name")
+    _check_parameter_name(name, scenario, where, f"{prefix}name", ocp_model)
     scale = _string(entry, "scale", where, prefix, "linear", ("linear", "log"))
     if "values" in entry:
         for key in ("low", "high", "count"):
@@ -365,12 +388,12 @@ def _parse_parameter(entry, index: int, spec_design: str, scenario: str, where: 
     return SweepParameter(name, (), low, high, scale)
 
 
-def _parse_settings(scenario: str, table, where: str) -> dict:
+def _parse_settings(scenario: str, table, where: str, ocp_model: str | None = None) -> dict:
     if not isinstance(table, dict):
         _fail(where, "settings must be a table ([settings])")
     if scenario in OCP_SCENARIOS:
         from scenarios.ocp import studies
-        return studies.sweep_spec_settings(table, where)
+        return studies.sweep_spec_settings(table, where, ocp_model or "benchmark")
     cls = SETTINGS_CLASSES.get(scenario)
     if cls is None and scenario in registered_scenarios():  # checked by the scenario's own parameters
         from scenarios import registry
@@ -419,17 +442,23 @@ def parse_spec(data: dict, where: str = "<dict>", base: Path | None = None) -> S
                      f"{'|'.join(BATCH_SCENARIOS)} (batch), a registered scenario "
                      f"({'|'.join(registered_scenarios())}), {'|'.join(OCP_SCENARIOS)} "
                      f"(optimal control) or \"package.module:function\"")
+    ocp_model = None
     if scenario in OCP_SCENARIOS:
-        for key in _OCP_UNUSED_KEYS:
+        ocp_model = _string(sweep, "model", where, "sweep.", "benchmark", OCP_MODELS)
+        unused = _OCP_UNUSED_KEYS if ocp_model == "benchmark" else ("backend",)
+        for key in unused:
             if key in sweep:
-                _fail(where, f"sweep.{key} does not apply to scenario {scenario} (it solves the "
-                             f"benchmark's own car and tyres; sweep their quantities with "
-                             f"[[parameter]])")
+                why = ("it solves the benchmark's own car and tyres; sweep their quantities "
+                       "with [[parameter]], or choose model = \"single_track\" or "
+                       "\"two_track\"" if ocp_model == "benchmark"
+                       else "an NLP is solved, not a batch integrated")
+                _fail(where, f"sweep.{key} does not apply to scenario {scenario} with model = "
+                             f"\"{ocp_model}\" ({why})")
     design_name = _string(sweep, "design", where, "sweep.", "grid", DESIGNS)
     parameters_raw = data.get("parameter", [])
     if not isinstance(parameters_raw, list) or not parameters_raw:
         _fail(where, "missing [[parameter]] tables: a sweep varies at least one quantity")
-    parameters = tuple(_parse_parameter(p, i, design_name, scenario, where)
+    parameters = tuple(_parse_parameter(p, i, design_name, scenario, where, ocp_model)
                        for i, p in enumerate(parameters_raw))
     names_ = [p.name for p in parameters]
     for name in names_:
@@ -454,8 +483,9 @@ def parse_spec(data: dict, where: str = "<dict>", base: Path | None = None) -> S
     spec = SweepSpec(
         name=_string(sweep, "name", where, "sweep."),
         scenario=scenario,
-        model=_string(sweep, "model", where, "sweep.", "two_track", MODELS),
-        vehicle=_resolve_path(_string(sweep, "vehicle", where, "sweep.", "midsize_sedan"), base),
+        model=ocp_model or _string(sweep, "model", where, "sweep.", "two_track", MODELS),
+        vehicle=_resolve_path(_string(sweep, "vehicle", where, "sweep.", OCP_CAR if ocp_model
+                                      else "midsize_sedan"), base),
         front_tyre=_resolve_path(_string(sweep, "front_tyre", where, "sweep.", "vehicle"), base),
         rear_tyre=_resolve_path(_string(sweep, "rear_tyre", where, "sweep.", "vehicle"), base),
         design=design_name,
@@ -463,7 +493,7 @@ def parse_spec(data: dict, where: str = "<dict>", base: Path | None = None) -> S
         seed=_integer(sweep, "seed", where, "sweep.", 0, 0, 2**63 - 1),
         chunk_size=_integer(sweep, "chunk_size", where, "sweep.", 256, 1, 10**7),
         backend=_backend(sweep, where),
-        settings=_parse_settings(scenario, data.get("settings", {}), where),
+        settings=_parse_settings(scenario, data.get("settings", {}), where, ocp_model),
         parameters=parameters,
         source=where,
     )
