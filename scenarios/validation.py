@@ -299,13 +299,17 @@ def one_line(error: BaseException) -> str:
     return f"{type(error).__name__}: {text[0] if text else ''}".strip()
 
 
+OCP_CAR = "vd_ocp_1_car"   # a sweep's name for scenarios.ocp.models.vd_ocp_1_car()
+
+
 def load_vehicle(vehicle_name: str, front_tyre: str, rear_tyre: str, where: str):
     """vehicle.VehicleParameters of a spec with its tyres ("vehicle": the vehicle file's own);
-    a bad vehicle or tyre is a one-line ScenarioError."""
+    ``OCP_CAR`` is the VD-OCP-1 car on the project's parameters; a bad vehicle or tyre is a
+    one-line ScenarioError."""
     import vehicle
     own = lambda name: None if name == "vehicle" else name  # noqa: E731
     try:
-        if vehicle_name == "vd_ocp_1_car":   # the VD-OCP-1 car on the project's parameters
+        if vehicle_name == OCP_CAR:   # the VD-OCP-1 car on the project's parameters
             from scenarios.ocp.models import vd_ocp_1_car
             base = vd_ocp_1_car()
         else:

@@ -515,8 +515,11 @@ class SingleTrack(Model):
                 {"front": (alpha_f, load_f, fx_f, fy_f), "rear": (alpha_r, load_r, fx_r, fy_r)},
                 drag, rolling, residual,
                 extra=(("longitudinal_force_command_n", force),
-                       ("longitudinal_force_command_front_n", command_f + 0.0 * vx),
-                       ("longitudinal_force_command_rear_n", command_r + 0.0 * vx),
+                       # each wheel's half of its axle's command, as the slip inversion gets it
+                       ("longitudinal_force_command_fl_n", 0.5 * command_f + 0.0 * vx),
+                       ("longitudinal_force_command_fr_n", 0.5 * command_f + 0.0 * vx),
+                       ("longitudinal_force_command_rl_n", 0.5 * command_r + 0.0 * vx),
+                       ("longitudinal_force_command_rr_n", 0.5 * command_r + 0.0 * vx),
                        ("slip_ratio_front", kappa_f),
                        ("slip_ratio_rear", kappa_r), ("aligning_torque_front_n_m", mz_f),
                        ("aligning_torque_rear_n_m", mz_r)))

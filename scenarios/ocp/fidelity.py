@@ -12,8 +12,8 @@ The same car data (VD-OCP-1: m, Iz, lf, lr, h, drag, rear drive, 70 % front brak
 into the project's vehicle parameters (scenarios.ocp.models.vd_ocp_1_car); the road, bounds,
 costs and power limit are the benchmark's. Each project model starts from the benchmark model's
 optimum (measured: the two-track from the single track's optimum took 316 iterations, from the
-benchmark's 62, to the same T). The project models are solved without SX expansion (their MF87 equations are large;
-see ocp.SolverOptions.expand).
+benchmark's 62, to the same T). The project models are solved without SX expansion (their MF87
+equations are large; see ocp.SolverOptions.expand).
 """
 
 from __future__ import annotations

@@ -25,6 +25,7 @@ The two-track needs no such bound: its wheel torques spin the wheels, and the sl
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -49,6 +50,7 @@ CORNERS = (("fl", "front"), ("fr", "front"), ("rl", "rear"), ("rr", "rear"))
 # of T per 1 % of command (6.53339 s at 0.99).
 COMMAND_UTILISATION_LIMIT = 0.98
 assert COMMAND_UTILISATION_LIMIT < FORCE_RATIO_MAX
+POWER_LIMIT_W = 150e3   # VD-OCP-1's P_max
 
 
 def vd_ocp_1_car(base="midsize_sedan", tyre_name="bakker1987"):
@@ -69,7 +71,8 @@ def vd_ocp_1_car(base="midsize_sedan", tyre_name="bakker1987"):
                      tyre_rear=tyre_name).rigid()
 
 
-def curvilinear(m, power_limit_w: float = 150e3, name: str | None = None) -> ocp.CurvilinearModel:
+def curvilinear(m, power_limit_w: float = POWER_LIMIT_W,
+                name: str | None = None) -> ocp.CurvilinearModel:
     """A :class:`scenarios.ocp.CurvilinearModel` of the vehicle model ``m``."""
     dynamic = tuple(m.dynamic_state_names)
     index = {n: m.state_index(n) for n in dynamic}
@@ -120,10 +123,10 @@ def curvilinear(m, power_limit_w: float = 150e3, name: str | None = None) -> ocp
         return power + [command_utilisation(out, corner, axle) for corner, axle in CORNERS]
 
     def command_utilisation(out, corner, axle):
-        """A wheel's share of its axle's force command over its tyre's peak |Fx0| at its load."""
+        """A wheel's force command over its tyre's peak |Fx0| at its load."""
         t = m.params.tyre_front if axle == "front" else m.params.tyre_rear
         load = out[f"wheel_load_{corner}_n"]
-        return 0.5 * out[f"longitudinal_force_command_{axle}_n"] / t.peak_longitudinal_force(load)
+        return out[f"longitudinal_force_command_{corner}_n"] / t.peak_longitudinal_force(load)
 
     def outputs(x, u, curvature):
         x = np.asarray(x, float)
@@ -166,7 +169,7 @@ def curvilinear(m, power_limit_w: float = 150e3, name: str | None = None) -> ocp
 
 def problem(m, road: ocp.Road, intervals: int = 150, guess: ocp.OCPResult | None = None,
             initial_speed_m_s: float = 25.0, transcription=ocp.Transcription(),
-            power_limit_w: float = 150e3, steer_limit_rad: float = 0.5,
+            power_limit_w: float = POWER_LIMIT_W, steer_limit_rad: float = 0.5,
             force_bounds_n=(-15000.0, 7000.0)) -> ocp.Problem:
     """The VD-OCP-1 problem (bounds, costs, initial state) on vehicle model ``m``.
 
@@ -229,15 +232,20 @@ def parametric(kind: str, params, factors, road: ocp.Road, intervals: int = 30,
     The initial state is the straight running of the tyres at those values: the two-track's
     wheel speeds depend on the tyres' slip stiffness (the single track's do not: it has none).
     ``options``: :func:`problem`'s keywords (initial_speed_m_s, power_limit_w, ...)."""
-    from scenarios.studies.factors import build_model, with_factors
+    from scenarios.studies.factors import TYRE_TARGETS, build_model, with_factors
 
     names = tuple(factors)
     if not names:
         raise ocp.OCPError("parametric: no factors given; use problem() for a fixed model")
+    for name in names:   # a name of no axle would change nothing (factors.axle_factors skips it)
+        target, _, quantity = str(name).partition(".")
+        if target not in TYRE_TARGETS or not quantity:
+            raise ocp.OCPError(f"parametric: factor {name!r}; expected front.Q, rear.Q or "
+                               f"tyres.Q with Q a quantity of the tyre's variant_quantities()")
     values = ({n: float(v) for n, v in factors.items()} if hasattr(factors, "items")
               else {n: 1.0 for n in names})
     symbols = ca.SX.sym("tyre_factors", len(names))
-    power = options.get("power_limit_w", 150e3)
+    power = options.get("power_limit_w", POWER_LIMIT_W)
 
     def model_at(at):   # the vehicle model with the factors at these values (floats or SX)
         return build_model(with_factors(params, dict(zip(names, at))), kind)
@@ -250,7 +258,6 @@ def parametric(kind: str, params, factors, road: ocp.Road, intervals: int = 30,
         return curvilinear(model_at([float(at[n]) for n in names]), power, name=label)
 
     symbolic = curvilinear(model_at([symbols[i] for i in range(len(names))]), power, name=label)
-    import dataclasses
     model = dataclasses.replace(symbolic, parameter_names=names, parameter_symbols=symbols,
                                 bind=bind)
     return dataclasses.replace(base, model=model, parameter_values=values)

@@ -409,21 +409,31 @@ def sweep_cases(inputs: dict, spec) -> dict:
         result = ocp.solve(built, parameters=values, start=warm)
         if warm is not None and not result.success:
             result, warm = ocp.solve(built, parameters=values), None   # cold retry
-        vx = result.states["longitudinal_velocity_m_s"]
-        row = {"manoeuvre_time_s": result.manoeuvre_time_s, "objective_s": result.objective_s,
-               "solver_iteration_count": result.iterations,
-               "solve_time_s": result.solve_time_s, "neighbour_start": float(warm is not None),
-               "minimum_speed_m_s": float(vx.min()), "exit_speed_m_s": float(vx[-1]),
-               "max_constraint_violation_ratio": result.constraint_violation}
-        for key, value in row.items():
+        for key, value in _case_metrics(result, warm is not None,
+                                        "longitudinal_velocity_m_s").items():
             out[key][i] = value
+        failure[i] = _failure(result)
         if result.success:
             solved.append((points[i], result))
-        else:
-            failure[i] = (f"solver status {result.status} after {result.iterations} iterations "
-                          f"(T = {result.manoeuvre_time_s:.6f} s)")
     out["failure"] = failure.astype(str)
     return out
+
+
+def _case_metrics(result: ocp.OCPResult, warm: bool, speed: str) -> dict:
+    """SWEEP_SPEC_METRICS of one solved case (``speed``: the model's name of vx)."""
+    vx = result.states[speed]
+    return {"manoeuvre_time_s": result.manoeuvre_time_s, "objective_s": result.objective_s,
+            "solver_iteration_count": result.iterations, "solve_time_s": result.solve_time_s,
+            "neighbour_start": float(warm), "minimum_speed_m_s": float(vx.min()),
+            "exit_speed_m_s": float(vx[-1]),
+            "max_constraint_violation_ratio": result.constraint_violation}
+
+
+def _failure(result: ocp.OCPResult) -> str:
+    """A case's failure reason ("" when the solve succeeded)."""
+    return "" if result.success else (f"solver status {result.status} after "
+                                      f"{result.iterations} iterations "
+                                      f"(T = {result.manoeuvre_time_s:.6f} s)")
 
 
 # --------------------------------------------------------------------------------------------
@@ -502,18 +512,9 @@ def project_model_cases(inputs: dict, spec) -> dict:
                                        reference, built, warm)
 
         def record(j, result, warm):
-            vx = result.states["vx_m_s"]
-            row = {"manoeuvre_time_s": result.manoeuvre_time_s,
-                   "objective_s": result.objective_s,
-                   "solver_iteration_count": result.iterations,
-                   "solve_time_s": result.solve_time_s, "neighbour_start": float(warm),
-                   "minimum_speed_m_s": float(vx.min()), "exit_speed_m_s": float(vx[-1]),
-                   "max_constraint_violation_ratio": result.constraint_violation}
-            for name, value in row.items():
+            for name, value in _case_metrics(result, warm, "vx_m_s").items():
                 out[name][j] = value
-            failure[j] = "" if result.success else (
-                f"solver status {result.status} after {result.iterations} iterations "
-                f"(T = {result.manoeuvre_time_s:.6f} s)")
+            failure[j] = _failure(result)
             if result.success:
                 solved.append((factors[j], result))
 

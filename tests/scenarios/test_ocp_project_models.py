@@ -104,6 +104,17 @@ def test_single_track_optimum_keeps_the_commands_within_the_bound(car, reference
     assert times[0.95] - times[1.05] > 0.1
 
 
+def test_parametric_refuses_a_factor_of_no_axle_and_an_unknown_quantity(car):
+    """A name without front./rear./tyres. would change nothing: refused in one line, as is a
+    quantity the tyre does not vary (the tyre's own error)."""
+    import tyre
+
+    with pytest.raises(ocp.OCPError, match=r"factor 'peak'; expected front.Q, rear.Q or tyres.Q"):
+        models.parametric("single_track", car, ["peak"], vd_ocp_1.road(), 3)
+    with pytest.raises(tyre.TyreError, match="grip"):
+        models.parametric("single_track", car, ["tyres.grip"], vd_ocp_1.road(), 3)
+
+
 def test_lifted_nlp_refuses_other_parameter_values(car):
     """The Opti formulation holds the parameter values it was built with: solving it at other
     values is a one-line OCPError naming both (it used to solve the built values silently)."""
@@ -121,10 +132,9 @@ def test_a_solve_ending_on_non_finite_points_is_a_result_not_an_exception(car):
                              transcription=CONDENSED)
     result = ocp.solve(problem, ocp.SolverOptions(evaluation="casadi", max_iterations=20))
     assert not result.success
-    assert result.status in ("Invalid_Number_Detected", "Maximum_Iterations_Exceeded",
-                             "Restoration_Failed", "Error_In_Step_Computation")
-    if not np.all(np.isfinite(result.states_points["vx_m_s"])):
-        assert result.outputs == {}
+    assert result.status == "Invalid_Number_Detected"
+    assert not np.all(np.isfinite(result.states_points["vx_m_s"]))
+    assert result.outputs == {}
 
 
 def _spec(**sweep):

@@ -111,7 +111,7 @@ import numpy as np
 
 from scenarios.errors import ScenarioError
 from scenarios.studies.factors import TYRE_TARGETS
-from scenarios.validation import load_vehicle as load_parameters, one_line
+from scenarios.validation import OCP_CAR, load_vehicle as load_parameters, one_line
 
 __all__ = ["SweepSpec", "SweepParameter", "StepSteerSettings", "SteadyStateSettings",
            "load_spec", "parse_spec", "shipped_specs", "spec_path", "SHIPPED_SPECS", "load_parameters", "one_line", "registered_scenarios",
@@ -125,7 +125,6 @@ BATCH_SCENARIOS = ("step_steer", "steady_state")   # evaluated a batch at a time
 OCP_SCENARIOS = {"vd_ocp_1": "scenarios.ocp.studies:sweep_cases"}   # optimal control: NLP
 _OCP_UNUSED_KEYS = ("vehicle", "front_tyre", "rear_tyre", "backend")  # parameters
 OCP_MODELS = ("benchmark",) + MODELS   # vd_ocp_1's sweep.model: its own car, or a project model
-OCP_CAR = "vd_ocp_1_car"   # the project-model OCP's default vehicle (scenarios.ocp.models)
 
 _SWEEP_KEYS = {"name", "scenario", "model", "vehicle", "front_tyre", "rear_tyre", "design",
                "samples", "seed", "chunk_size", "backend"}
