@@ -5,9 +5,10 @@ The discretisation is that of :mod:`scenarios.ocp.transcription` (Lagrange collo
 Legendre or Radau points, controls piecewise constant, path constraints at the collocation
 points); only the elimination differs, so the optimum is the same. On each interval the
 collocation equations R(w, z) = 0 (w = (x_k, u_k), z the scaled collocation states) are solved for
-z by Newton's method, all intervals at once (the chord method from the last point, then full
-Newton steps R_z^-1 R from the compiled interval function), at
-every point the NLP solver asks about. Derivatives are exact, by the implicit-function theorem
+z by Newton's method, all intervals at once (steps R_z^-1 R from the compiled interval function),
+at every point the NLP solver asks about, starting from the tangent prediction
+z_last + z_w (w - w_last) (z_w of the last point with derivatives). Derivatives are exact, by the
+implicit-function theorem
 (as in the implicit Runge-Kutta integrators with sensitivities of acados; Quirynen et al., "Lifted
 implicit integrators for direct optimal control", CDC 2015):
 
@@ -51,7 +52,8 @@ def _interval_functions(problem: Problem, xs, us, tau, Cm, Dm, Bm):
 
     newton(w, z, k, h, theta)            -> [R; R_z^-1 R] (the residual and the Newton step)
     outputs(w, z, k, h, theta)           -> Phi = [end (scaled), dt, path]
-    first(w, z, k, h, theta)             -> [vec(dPhi/dw); vec(R_z^-1)], dPhi/dw = Phi_w + Phi_z z_w
+    first(w, z, k, h, theta)             -> [vec(dPhi/dw); vec(R_z^-1); vec(z_w)],
+                                            dPhi/dw = Phi_w + Phi_z z_w
     second(w, z, k, h, theta, c, vec(R_z^-1))
                                          -> the upper triangle of the reduced Hessian
                                             [I; z_w]^T d^2(c^T Phi + nu^T R)/d(w,z)^2 [I; z_w]
@@ -106,10 +108,10 @@ def _interval_functions(problem: Problem, xs, us, tau, Cm, Dm, Bm):
                          for j in range(1, d + 1)])
     base = [w, z, k, h, theta]
     return {
-        "residual": (base, R),
         "newton": (base, ca.vertcat(R, ca.mtimes(inverse, R))),
         "outputs": (base, Phi),
-        "first": (base, ca.vertcat(dense(Phi_w + ca.mtimes(Phi_z, z_w)), dense(inverse))),
+        "first": (base, ca.vertcat(dense(Phi_w + ca.mtimes(Phi_z, z_w)), dense(inverse),
+                                   dense(z_w))),
         "second": (base + [c, ca.vec(given)], upper),
         "guess": ([w, k, h, theta], euler),
     }, Phi.numel()
@@ -214,8 +216,8 @@ class Condensed:
         self.n_con = N * self.ng_stage
         self.next_index = (np.arange(1, N + 1)[:, None] * nw + np.arange(self.nx)[None, :]).ravel()
         self._cache: dict = {}
-        self._last_z = None
-        self._last_inverse = None     # R_z^-1 at the last point with derivatives (chord method)
+        self._last_z = self._last_w = None   # the last point's collocation states and stages
+        self._last_zw = None          # z_w at the last point with derivatives (the predictor)
         # bounds
         sn, cn = model.state_names, model.control_names
         lbx, ubx = np.full(self.n_var, -np.inf), np.full(self.n_var, np.inf)
@@ -325,16 +327,14 @@ class Condensed:
         if cached is not None:
             return cached
         W, th = self._stage_inputs(v, theta)
-        z = self._chord(W, th)
-        if z is None:
-            z = self._newton(W, th, self._last_z)
-        if z is None and self._last_z is not None:   # failed from the last point: from Euler
+        z = self._newton(W, th, self._predicted(W))
+        if z is None and self._last_z is not None:   # failed from the prediction: from Euler
             z = self._newton(W, th, None)
         if z is None:
             Phi = np.full((self.N, self.m), np.nan)
             z = np.full((self.N, self.nz), np.nan)
         else:
-            self._last_z = z
+            self._last_z, self._last_w = z, W.copy()
             Phi = self.functions["outputs"](self._rows(W, z, th))
         point = _Point(z, Phi)
         if len(self._cache) > 8:
@@ -345,24 +345,19 @@ class Condensed:
     def _rows(self, W, z, th, *more):
         return np.concatenate([W, z, self.kh, th, *more], axis=1)
 
-    def _chord(self, W, th, iterations=8):
-        """Newton's method with the inverse Jacobian of the last point whose derivatives were
-        taken (the chord method: linear convergence, one residual evaluation per iteration);
-        None when it does not converge, and full Newton takes over. (Plain Newton from the last
-        point costs the same here, measured; the chord stays because the optimum IPOPT finds
-        among the corner's local minima follows the iterates, tests/scenarios/
-        test_ocp_sweep_spec.py.)"""
-        if self._last_z is None or self._last_inverse is None:
+    def _predicted(self, W):
+        """The collocation states at stages W predicted from the last point's, to first order:
+        z_last + z_w (W - W_last), with z_w of the last point whose derivatives were taken (None
+        before any point). Measured on VD-OCP-1, N = 150: 3.3 Newton steps per point on
+        average; the chord method from the last point that it replaces (R_z^-1 of the last
+        derivative point, linear convergence) took 7 residual evaluations per point and failed
+        to converge in 27 of 61 points; the solve 11 % faster in CPU time, the same iterations
+        and T to 1e-14 s (12 variants of (mu, B))."""
+        if self._last_z is None:
             return None
-        z, inverse = self._last_z, self._last_inverse
-        for _ in range(iterations):
-            R = self.functions["residual"](self._rows(W, z, th))
-            if not np.all(np.isfinite(R)):
-                return None
-            if np.abs(R).max() < NEWTON_TOLERANCE:
-                return z
-            z = z - np.einsum("kij,kj->ki", inverse, R)
-        return None
+        if self._last_zw is None:
+            return self._last_z
+        return self._last_z + np.einsum("kij,kj->ki", self._last_zw, W - self._last_w)
 
     def _newton(self, W, th, z):
         nz = self.nz
@@ -385,14 +380,14 @@ class Condensed:
 
     def _first(self, v, theta, point):
         """(dPhi/dw (N, m, nw), R_z^-1 (N, nz^2) column by column) at the point (computed
-        once; R_z^-1 also kept for the chord method)."""
+        once; z_w (N, nz, nw) kept for the next point's prediction)."""
         if point.first is None:
             W, th = self._stage_inputs(v, theta)
             out = self.functions["first"](self._rows(W, point.z, th))
             N, m, nw, nz = self.N, self.m, self.nw, self.nz
-            inverse = out[:, m * nw:]
+            inverse = out[:, m * nw:m * nw + nz * nz]
             point.first = (out[:, :m * nw].reshape(N, nw, m).transpose(0, 2, 1), inverse)
-            self._last_inverse = inverse.reshape(N, nz, nz).transpose(0, 2, 1)
+            self._last_zw = out[:, m * nw + nz * nz:].reshape(N, nw, nz).transpose(0, 2, 1)
         return point.first
 
     # ---- the NLP functions -------------------------------------------------------------------
@@ -534,6 +529,15 @@ class CondensedSolver:
         return self._warm
 
 
+# IPOPT options of the condensed NLP (options.extra overrides them). Measured on VD-OCP-1,
+# N = 150, 24 variants of (mu, B), run alternately in one process: without MUMPS's own scaling
+# of the KKT matrix (the NLP is scaled already) and without IPOPT's residual check of each
+# linear solve, 21 % less CPU time per solve (0.293 against 0.370 s median), the same
+# iterations (44 median, 54 at most) and T equal to 3e-13 s. Dropping second-order corrections
+# (max_soc 0) saved 6 % more but changed iterations (up to 70 from 46); not taken.
+MUMPS_OPTIONS = {"mumps_scaling": 0, "fast_step_computation": "yes"}
+
+
 def build(problem: Problem, options: SolverOptions, xs, us, mesh, curvature, collocation,
           evaluation: str = "auto") -> CondensedSolver:
     if options.solver != "ipopt":
@@ -550,6 +554,8 @@ def build(problem: Problem, options: SolverOptions, xs, us, mesh, curvature, col
         plugin = {"tol": options.tolerance, "max_iter": options.max_iterations,
                   "print_level": options.print_level, "sb": "yes",
                   "linear_solver": options.linear_solver}
+        if options.linear_solver == "mumps":
+            plugin.update(MUMPS_OPTIONS)
         if warm:   # start from the given multipliers, close to the boundary as the neighbour was
             plugin.update({"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
                            "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,

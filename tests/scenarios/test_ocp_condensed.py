@@ -86,19 +86,25 @@ def test_condensed_optimum_holds_on_a_fine_resimulation():
     assert lane <= 3.0 + 0.01
 
 
-def test_condensed_derivatives_match_finite_differences():
-    """jac_g, grad_f and hess_lag of the condensed NLP against central differences of its own
-    g, f and gradients, at a point that is not a solution and with arbitrary multipliers."""
+def _off_solution_point(seed):
+    """The condensed NLP of VD-OCP-1 at N = 6 and a point that is not a solution (a steady
+    corner at 22 m/s, perturbed by 5 %); the random generator that perturbed it."""
     problem = vd_ocp_1.problem(intervals=6, transcription=CONDENSED)
     xs, us = _scales(problem)
     mesh, curvature = problem.road.mesh(6)
     nlp = condensed.Condensed(problem, xs, us, mesh, curvature,
                               collocation_coefficients(3, "legendre"))
-    rng = np.random.default_rng(1)
+    rng = np.random.default_rng(seed)
     v = np.tile(np.array([22.0, 0.3, 0.2, 1.0, 0.05, 0.04, 0.3, 1500.0])
                 / np.concatenate([xs, us]), 6)
     v = np.concatenate([v, np.array([22.0, 0.3, 0.2, 1.0, 0.05, 0.04]) / xs])
-    v = v * (1.0 + 0.05 * rng.normal(size=v.size))
+    return nlp, v * (1.0 + 0.05 * rng.normal(size=v.size)), rng
+
+
+def test_condensed_derivatives_match_finite_differences():
+    """jac_g, grad_f and hess_lag of the condensed NLP against central differences of its own
+    g, f and gradients, at a point that is not a solution and with arbitrary multipliers."""
+    nlp, v, rng = _off_solution_point(seed=1)
     theta = np.zeros(0)
     lam = rng.normal(size=nlp.n_con)
     sigma = 0.7
@@ -124,6 +130,28 @@ def test_condensed_derivatives_match_finite_differences():
     upper = np.array(ca_dense(nlp.hess_sparsity, nlp.hess_lag(v, theta, sigma, lam)))
     hess = np.triu(upper) + np.triu(upper, 1).T
     np.testing.assert_allclose(hess, 0.5 * (H + H.T), atol=1e-4 * np.abs(H).max())
+
+
+def test_newton_start_is_the_tangent_prediction_of_the_collocation_states():
+    """z_w of the first-order function (the next point's Newton start z_last + z_w (W - W_last))
+    against central differences of z(W) solved by Newton from the Euler guess; the prediction
+    for a step eps dW is then O(eps^2) from the solution, where the last point's z is O(eps)."""
+    nlp, v, rng = _off_solution_point(seed=4)
+    theta = np.zeros(0)
+    nlp.grad_f(v, theta)                       # derivatives at v: z_w kept for the prediction
+    W, th = nlp._stage_inputs(v, theta)
+    dW = 0.01 * rng.normal(size=W.shape)
+    step = 1e-5
+    plus = nlp._newton(W + step * dW, th, None)
+    minus = nlp._newton(W - step * dW, th, None)
+    tangent = np.einsum("kij,kj->ki", nlp._last_zw, dW)
+    np.testing.assert_allclose(tangent, (plus - minus) / (2 * step),
+                               atol=1e-6 * np.abs(tangent).max())
+    for eps in (1e-2, 1e-3):
+        solved = nlp._newton(W + eps * dW, th, None)
+        previous = np.abs(solved - nlp._last_z).max()
+        predicted = np.abs(solved - nlp._predicted(W + eps * dW)).max()
+        assert predicted < 10 * eps * previous, (eps, predicted, previous)
 
 
 def ca_dense(sparsity, values):
