@@ -267,6 +267,34 @@ class Model:
         self.inputs = Layout(self.input_names, "input")
         self.dynamic_states = Layout(self.dynamic_state_names, "dynamic state")
 
+    # ------------------------------------------------------------------ options
+    def constructor_options(self) -> dict:
+        """The model's constructor options (after ``params``), read back from its attributes of
+        the constructor's keyword names: ``type(m)(m.params, **m.constructor_options())`` is the
+        same model. VehicleError names an option the class does not keep as an attribute."""
+        import inspect
+
+        options = {}
+        for name, parameter in list(inspect.signature(type(self).__init__).parameters.items())[2:]:
+            if parameter.kind in (parameter.VAR_POSITIONAL, parameter.VAR_KEYWORD):
+                continue
+            if not hasattr(self, name):
+                raise VehicleError(f"{type(self).__name__}: option {name!r} is not kept as an "
+                                   f"attribute of its name")
+            options[name] = getattr(self, name)
+        return options
+
+    def with_options(self, **changes) -> "Model":
+        """The same model class on the same parameters, with these constructor options changed
+        (the others as this model has them)."""
+        options = self.constructor_options()
+        unknown = sorted(set(changes) - set(options))
+        if unknown:
+            raise VehicleError(f"{type(self).__name__} has no option {unknown[0]!r}; its options: "
+                               f"{', '.join(options)}")
+        options.update(changes)
+        return type(self)(self.params, **options)
+
     # ------------------------------------------------------------------ layout
     @property
     def n_states(self) -> int:

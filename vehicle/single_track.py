@@ -42,6 +42,12 @@ tyre, a command beyond the peak ending at the peak's slip). The tyre's
 *combined* model (eqs. 14-30) is then evaluated at that kappa and the tyre's slip angle: in
 cornering the delivered longitudinal force falls below the command and the side force is reduced,
 as the paper's combined model prescribes for a given slip ratio. Outputs report both.
+For an optimiser (``command_blend_n``, ``command_hold_from``; off by default, used by
+scenarios.ocp.models), two kinks of this chain are smoothed: the split's slope jumps at F = 0
+(front share f driving, b braking), so F_front = b F + (f - b) max_w(F), max_w the C2 quartic
+blend of max(F, 0) over |F| < w (:func:`smooth_positive_part`), equal outside it; and a wheel's
+command beyond r0 of its tyre's peak |Fx0| is eased by a tanh (vehicle.chassis.soft_clamp) to
+stay below COMMAND_HOLD_LIMIT (0.999) of it, so that the tyre's own hold is never reached.
 
 **Transient tyre** (``relaxation="on"``, nonlinear model only; vehicle.relaxation): each tyre's
 lagged slips ``kappa_lag_*``, ``alpha_lag_*_rad`` are states, first-order lags over the tyre's
@@ -66,6 +72,7 @@ K = m/L (b/C_af - a/C_ar) (understeer gradient, rad per m/s^2).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -73,10 +80,12 @@ import numpy as np
 from scipy import optimize
 
 from tyre import backend as _backend
+from tyre.mf87 import FORCE_RATIO_MAX
 from tyre.typing import ArrayLike, Backend
 
 from vehicle import suspension as sus
 from vehicle import understeer_budget
+from vehicle.chassis import soft_clamp
 from vehicle.errors import VehicleError
 from vehicle.model import (LOOP_ACCELERATION_LIMIT_M_S2, ROLL_STATES, CornerChassis, Evaluation,
                            Model, SteerLoop, bounded_guess, check_finite, check_roll_model,
@@ -89,6 +98,9 @@ if TYPE_CHECKING:
     from vehicle.parameters import VehicleParameters
 
 CORNERS = ("fl", "fr", "rl", "rr")
+# command_hold_from: a wheel's command is held below this fraction of its tyre's peak |Fx0|
+# (below the 1987 tyre's own hold, tyre.mf87.FORCE_RATIO_MAX)
+COMMAND_HOLD_LIMIT = FORCE_RATIO_MAX
 
 
 class SingleTrack(Model):
@@ -102,8 +114,10 @@ class SingleTrack(Model):
                  low_speed_m_s: float = 0.5, load_transfer: bool = True,
                  load_transfer_iterations: int = 2, aligning_torque: bool | None = None,
                  lateral_load_transfer: bool = True, roll: str = "quasi_static",
-                 relaxation: str = "off"):
+                 relaxation: str = "off", command_blend_n: float = 0.0,
+                 command_hold_from: float | None = None):
         roll = check_roll_model(roll, params)
+        self._set_command_smoothing(command_blend_n, command_hold_from)
         self.relaxation = check_model(relaxation)
         if self.relaxation == "on" and linear:
             raise VehicleError("relaxation = 'on' needs the nonlinear single-track (linear="
@@ -161,6 +175,49 @@ class SingleTrack(Model):
                            and not self.chassis.cambers_roll and roll == "quasi_static")
         if self.linear:
             self._linear = self._linear_coefficients()
+
+    # ------------------------------------------------------------------ commands to slip
+    def _set_command_smoothing(self, blend_n, hold_from):
+        def number(value):
+            return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+        if not (number(blend_n) and math.isfinite(blend_n) and blend_n >= 0.0):
+            raise VehicleError(f"command_blend_n = {blend_n!r} N; expected a finite value >= 0 N")
+        if hold_from is not None and not (number(hold_from)
+                                          and 0.0 < hold_from < COMMAND_HOLD_LIMIT):
+            raise VehicleError(f"command_hold_from = {hold_from!r}; expected None or a fraction "
+                               f"of the tyre's peak in (0, {COMMAND_HOLD_LIMIT})")
+        self.command_blend_n = float(blend_n)
+        self.command_hold_from = None if hold_from is None else float(hold_from)
+
+    @property
+    def smooth_commands(self) -> bool:
+        """True when the command's split or its hold is smoothed (command_blend_n > 0 or
+        command_hold_from set; see :func:`single_track`)."""
+        return self.command_blend_n > 0.0 or self.command_hold_from is not None
+
+    def _front_command(self, force, bk):
+        """The front axle's share of the longitudinal command [N]: the drive layout's share f
+        when driving, the brake balance b when braking; with command_blend_n = w > 0,
+        b F + (f - b) max_w(F) (:func:`smooth_positive_part`), the same outside |F| < w and
+        twice differentiable at F = 0."""
+        p = self.params
+        if self.command_blend_n == 0.0:
+            front_share = bk.where(force > 0.0, p.drive_front_share, p.brake_front_fraction)
+            return front_share * force
+        b, f = p.brake_front_fraction, p.drive_front_share
+        return b * force + (f - b) * smooth_positive_part(force, self.command_blend_n, bk)
+
+    def _slip_ratio(self, t, command, load, bk):
+        """The slip ratio of tyre t for a wheel's command [N] at its load [N] (the tyre's pure-
+        slip inverse); with command_hold_from = r0 a command beyond r0 of the tyre's peak |Fx0|
+        first passes soft_clamp to below COMMAND_HOLD_LIMIT of it (the same below r0, twice
+        differentiable at r0)."""
+        r0 = self.command_hold_from
+        if r0 is not None:
+            peak = t.peak_longitudinal_force(bk.fmax(load, 1.0))
+            command = peak * soft_clamp(command / peak, r0, COMMAND_HOLD_LIMIT - r0, bk)
+        return t.slip_ratio_for_force(command, load, bk)
 
     # ------------------------------------------------------------------ tyre pair of an axle
     def _axle_cornering_stiffness(self, axle, component=1):
@@ -351,8 +408,7 @@ class SingleTrack(Model):
             if not self.lateral_load_transfer:
                 offsets = (0.0 * roll_angle, 0.0 * roll_angle)
 
-        front_share = bk.where(force > 0.0, p.drive_front_share, p.brake_front_fraction)
-        command_f = front_share * force
+        command_f = self._front_command(force, bk)
         command_r = force - command_f
         drag = -0.5 * p.air_density_kg_m3 * p.drag_area_m2 * vx * bk.abs(vx)
         v_den_body = slip_speed(vx, v0, bk)
@@ -399,8 +455,8 @@ class SingleTrack(Model):
                 lag = WheelLags(s, xs, [vx_wheel_f, vx_wheel_f, vx, vx], bk)
 
             def evaluate(load_f, load_r):
-                kf = p.tyre_front.slip_ratio_for_force(0.5 * command_f, 0.5 * load_f, bk)
-                kr = p.tyre_rear.slip_ratio_for_force(0.5 * command_r, 0.5 * load_r, bk)
+                kf = self._slip_ratio(p.tyre_front, 0.5 * command_f, 0.5 * load_f, bk)
+                kr = self._slip_ratio(p.tyre_rear, 0.5 * command_r, 0.5 * load_r, bk)
                 if lag is None:
                     ff = self._axle_forces(0, kf, alpha_f, load_f, bk)
                     fr = self._axle_forces(1, kr, alpha_r, load_r, bk)
@@ -616,7 +672,7 @@ class SingleTrack(Model):
                 cos_d, sin_d, wheel = fixed
                 angles = commanded
             alphas = [w[0] for w in wheel]
-            kappas = [self._wheel_tyres[k].slip_ratio_for_force(commands[k], loads[k], bk)
+            kappas = [self._slip_ratio(self._wheel_tyres[k], commands[k], loads[k], bk)
                       for k in range(4)]
             memo["kinematic"] = (kappas, alphas)
             if lag is not None:         # the slips the tyres answer (relaxation eq. 2)
@@ -750,6 +806,15 @@ class SingleTrack(Model):
         return x0, command(solution.x[0])
 
 
+def smooth_positive_part(x, width, bk):
+    """max(x, 0) where |x| >= width > 0; between, width (t/2 + 3/16 + 3 t^2/8 - t^4/16) with
+    t = x/width, which meets it in value, slope and curvature at t = +-1 (C2, convex)."""
+    t = x / width
+    t2 = t * t
+    inside = width * (0.5 * t + 0.1875 + t2 * (0.375 - 0.0625 * t2))
+    return bk.where(x * x < width * width, inside, bk.fmax(x, 0.0))
+
+
 def single_track(params: VehicleParameters | str, linear: bool = False,
                  **options: Any) -> SingleTrack:
     """The single-track model of a vehicle (VehicleParameters or a name/path for vehicle.load).
@@ -759,7 +824,13 @@ def single_track(params: VehicleParameters | str, linear: bool = False,
     lateral_load_transfer (default True: two tyres per axle at Fz/2 -+ dFz(a_y)), roll
     ("quasi_static", the default, or "dynamic": the roll degree of freedom), relaxation ("off",
     the default, or "on": the transient tyre, vehicle.relaxation: each tyre's lagged slips
-    kappa_lag_*, alpha_lag_*_rad as states, its forces at them; nonlinear model only).
+    kappa_lag_*, alpha_lag_*_rad as states, its forces at them; nonlinear model only);
+    command_blend_n and command_hold_from (defaults 0 and None: the command as described in
+    the module docstring), the smoothing an optimiser needs: the brake/drive split blended
+    twice differentiably over |F| < command_blend_n [N], and a wheel's command beyond
+    command_hold_from of its tyre's peak |Fx0| held smoothly below COMMAND_HOLD_LIMIT of it,
+    so that the tyre's own hold (0.999 D for the 1987 tyre, a kink) is never reached, not even
+    at the guessed loads the load-transfer loop starts from (scenarios.ocp.models).
     """
     from vehicle.parameters import load
     return SingleTrack(load(params), linear=linear, **options)

@@ -19,7 +19,11 @@ model turns the command into slip through the tyre's inverse (``Tyre.slip_ratio_
 which holds a command beyond the peak at 0.999 D (``tyre.mf87.FORCE_RATIO_MAX``), a flat spot on
 which IPOPT ran 3 000 iterations without converging (results/vd_ocp_1_fidelity.json before
 this bound); the margin to 0.999 keeps the slip's slope in the command moderate
-(COMMAND_UTILISATION_LIMIT, measured there).
+(COMMAND_UTILISATION_LIMIT, measured there). The bound holds the final evaluation of the
+model's load-transfer loop, not its first two (at guessed loads), whose commands reach 1.12 D:
+the model's commands are therefore held smoothly from 0.99 D on, below the inversion's hold
+(COMMAND_HOLD_FROM), and the brake/drive split of the command, whose slope jumps at F = 0, is
+blended over |F| < 50 N (COMMAND_BLEND_N): both were kinks at the optimum of tyres.peak = 1.05.
 The two-track needs no such bound: its wheel torques spin the wheels, and the slip follows.
 """
 
@@ -50,6 +54,18 @@ CORNERS = (("fl", "front"), ("fr", "front"), ("rl", "rear"), ("rr", "rear"))
 # of T per 1 % of command (6.53339 s at 0.99).
 COMMAND_UTILISATION_LIMIT = 0.98
 assert COMMAND_UTILISATION_LIMIT < FORCE_RATIO_MAX
+# the single track's command smoothing (vehicle.single_track: command_blend_n, command_hold_from;
+# module docstring). Measured on VD-OCP-1, N = 30, sweep tyres.peak 0.9-1.1 (condensed,
+# parametric, from the benchmark's optimum): without it 1.05 stopped at 500 iterations (primal
+# infeasibility 1e-4..1e-3), its iterates crossing two kinks. (1) The optimum's command on
+# interval 11 is 0 N (the neighbours' -180 N at 1.0, +202 N at 1.1), where the brake/drive
+# split's slope jumps (front 0.7 -> 0, rear 0.3 -> 1): crossed in 34 of the last 100
+# iterations. (2) The 0.999 D hold of the inversion at the loads the load-transfer loop
+# guesses (its first two evaluations; commands reach 1.12 D there, the final ones <= 0.98 D):
+# rr on interval 1, rl on interval 14 crossed it 15-85 times in 150 iterations. Either alone
+# smoothed, 1.05 still fails; both: it converges, and 0.9-1.1 move by < 5e-5 s.
+COMMAND_BLEND_N = 50.0
+COMMAND_HOLD_FROM = 0.99
 POWER_LIMIT_W = 150e3   # VD-OCP-1's P_max
 
 
@@ -73,7 +89,13 @@ def vd_ocp_1_car(base="midsize_sedan", tyre_name="bakker1987"):
 
 def curvilinear(m, power_limit_w: float = POWER_LIMIT_W,
                 name: str | None = None) -> ocp.CurvilinearModel:
-    """A :class:`scenarios.ocp.CurvilinearModel` of the vehicle model ``m``."""
+    """A :class:`scenarios.ocp.CurvilinearModel` of the vehicle model ``m`` (the single track
+    with its commands smoothed, COMMAND_BLEND_N and COMMAND_HOLD_FROM, unless ``m`` has a
+    smoothing of its own)."""
+    # the single track's force commands are bounded by its tyres' peaks (module docstring)
+    limited = "longitudinal_force_n" in m.input_names
+    if limited and not m.smooth_commands:
+        m = m.with_options(command_blend_n=COMMAND_BLEND_N, command_hold_from=COMMAND_HOLD_FROM)
     dynamic = tuple(m.dynamic_state_names)
     index = {n: m.state_index(n) for n in dynamic}
     nd = len(dynamic)
@@ -88,8 +110,6 @@ def curvilinear(m, power_limit_w: float = POWER_LIMIT_W,
             return ca.vertcat(*parts)
         return np.array([np.asarray(p, float) * np.ones_like(np.asarray(x[0], float)) for p in parts])
 
-    # the single track's force commands are bounded by its tyres' peaks (module docstring)
-    limited = "longitudinal_force_n" in m.input_names
     last: list = []     # the last symbolic evaluation: (x, u, outputs), for path_values
 
     def derivatives(x, u, curvature):

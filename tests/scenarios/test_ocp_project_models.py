@@ -104,6 +104,25 @@ def test_single_track_optimum_keeps_the_commands_within_the_bound(car, reference
     assert times[0.95] - times[1.05] > 0.1
 
 
+def test_single_track_with_5_percent_more_grip_converges_at_30_intervals(car):
+    """tyres.peak = 1.05 at N = 30 from the benchmark's optimum: it stopped at 500 iterations
+    (primal infeasibility 1e-4..1e-3) while the model's command split (its slope jumps at F = 0)
+    and the tyre's 0.999 D hold at the load-transfer loop's guessed loads were kinks at the
+    optimum; with the OCP's command smoothing (models.COMMAND_BLEND_N, COMMAND_HOLD_FROM) it
+    converges well within 300 iterations, the bound holds, and T is above the benchmark
+    model's at the same N, as with the car's own tyres (results/vd_ocp_1_fidelity)."""
+    guess = vd_ocp_1.solve(intervals=30)
+    m = vehicle.single_track(with_factors(car, {"tyres.peak": 1.05}))
+    result = ocp.solve(models.problem(m, vd_ocp_1.road(), 30, guess=guess,
+                                      transcription=CONDENSED),
+                       ocp.SolverOptions(evaluation="casadi", max_iterations=300))
+    assert result.success, result.report()
+    utilisation = max(np.abs(result.outputs[f"command_utilisation_{c}"]).max()
+                      for c, _ in models.CORNERS)
+    assert utilisation <= models.COMMAND_UTILISATION_LIMIT + 1e-6
+    assert guess.manoeuvre_time_s < result.manoeuvre_time_s
+
+
 def test_parametric_refuses_a_factor_of_no_axle_and_an_unknown_quantity(car):
     """A name without front./rear./tyres. would change nothing: refused in one line, as is a
     quantity the tyre does not vary (the tyre's own error)."""

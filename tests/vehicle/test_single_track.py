@@ -105,3 +105,69 @@ def test_single_track_mirror_symmetry(sedan):
                                    atol=1e-8)
     assert left.states["yaw_rate_rad_s"][-1] > 0 and left.outputs[
         "lateral_acceleration_m_s2"][-1] > 0      # ISO 8855: a left turn is positive
+
+
+def test_smooth_positive_part_meets_max_in_value_slope_and_curvature():
+    """max_w(x) of the command split: max(x, 0) for |x| >= w; C2 at x = +-w (one-sided slopes
+    and curvatures by differences agree), convex and above max(x, 0) inside."""
+    from tyre import backend
+    from vehicle.single_track import smooth_positive_part
+
+    w = 50.0
+    f = lambda x: smooth_positive_part(np.asarray(x, float), w, backend.NUMPY)  # noqa: E731
+    outside = np.array([-1e4, -w, -w - 1e-9, w, w + 1e-9, 3e3])
+    np.testing.assert_array_equal(f(outside), np.maximum(outside, 0.0))
+    h = 1e-3
+    for edge in (-w, w):
+        left = (f(edge) - f(edge - h)) / h, (f(edge) - 2 * f(edge - h) + f(edge - 2 * h)) / h ** 2
+        right = (f(edge + h) - f(edge)) / h, (f(edge + 2 * h) - 2 * f(edge + h) + f(edge)) / h ** 2
+        assert left[0] == pytest.approx(right[0], abs=1e-4)
+        assert left[1] == pytest.approx(right[1], abs=1e-4)
+    inside = np.linspace(-w, w, 201)
+    assert np.all(f(inside) >= np.maximum(inside, 0.0) - 1e-12)
+    assert np.all(np.diff(f(inside), 2) >= -1e-12)
+    assert f(0.0) == pytest.approx(3.0 / 16.0 * w)
+
+
+def test_smoothed_commands_change_the_model_only_near_the_kinks(sedan_no_camber):
+    """command_blend_n = 50 N: the model's rhs equals the unsmoothed one's to round-off for
+    |F| >= 50 N and the front axle's share of F is b F + (f - b) max_w(F) inside (continuous
+    across F = 0); command_hold_from = 0.99: the same below 0.99 of the peak, and commands
+    up to 1.05 peaks give pure-slip forces that keep growing with the command, below the tyre's
+    own hold at 0.999 D (a flat spot)."""
+    plain = vehicle.single_track(sedan_no_camber)
+    smooth = plain.with_options(command_blend_n=50.0, command_hold_from=0.99)
+    assert smooth.smooth_commands and not plain.smooth_commands
+    x0 = plain.state_vector(vx_m_s=20.0, yaw_rate_rad_s=0.05, vy_m_s=0.1)
+    for force in (-4000.0, -50.0, 50.0, 2500.0):
+        u = plain.control(0.02, force)
+        np.testing.assert_allclose(smooth.rhs(x0, u), plain.rhs(x0, u), rtol=1e-12, atol=1e-12)
+    p = sedan_no_camber
+    b, f = p.brake_front_fraction, p.drive_front_share
+    for force in (-20.0, 0.0, 20.0):
+        o = smooth.outputs(x0, smooth.control(0.02, force))
+        t = force / 50.0
+        blend = 50.0 * (0.5 * t + 0.1875 + t * t * (0.375 - 0.0625 * t * t))
+        assert 2 * o["longitudinal_force_command_fl_n"] == pytest.approx(b * force + (f - b) * blend,
+                                                                         abs=1e-9)
+    from tyre import backend
+    t, load = p.tyre_rear, 3500.0
+    peak = float(t.peak_longitudinal_force(load))
+    ratios = np.array([0.95, 0.985, 1.0, 1.02, 1.05])
+    kappa = smooth._slip_ratio(t, -ratios * peak, load, backend.NUMPY)
+    delivered = -np.asarray(t.forces(kappa, 0.0 * kappa, load + 0.0 * kappa)[0]) / peak
+    plain_kappa = t.slip_ratio_for_force(-ratios[:2] * peak, load)
+    np.testing.assert_allclose(kappa[:2], plain_kappa, rtol=1e-12)     # below r0: unchanged
+    assert np.all(np.diff(delivered) > 0) and delivered[-1] < 0.999
+
+
+@pytest.mark.parametrize("options, match", [
+    ({"command_blend_n": -1.0}, r"command_blend_n = -1.0 N; expected a finite value >= 0 N"),
+    ({"command_blend_n": "50"}, r"command_blend_n = '50' N"),
+    ({"command_hold_from": 1.0}, r"command_hold_from = 1.0; expected None or a fraction"),
+    ({"command_hold_from": "0.99"}, r"command_hold_from = '0.99'"),
+    ({"command_blending": 5.0}, r"no option 'command_blending'"),
+])
+def test_bad_command_smoothing_is_refused_naming_the_value(sedan_no_camber, options, match):
+    with pytest.raises(vehicle.VehicleError, match=match):
+        vehicle.single_track(sedan_no_camber).with_options(**options)

@@ -6,7 +6,6 @@ loop over the cases and the steps."""
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import math
 import os
 import re
@@ -18,6 +17,7 @@ from tyre import backend as _backend
 
 from vehicle.batch_linear import linear_solver
 from vehicle.compiled.machine import CompiledUnavailable
+from vehicle.errors import VehicleError
 
 GAMMA_ROS2 = 1.0 + 1.0 / math.sqrt(2.0)
 FORMAT_VERSION = "1"          # bump when the translation or the drivers change
@@ -28,18 +28,11 @@ FORMAT_VERSION = "1"          # bump when the translation or the drivers change
 
 
 def _options(model) -> dict:
-    """The model's constructor options (read back from its attributes of the constructor's
-    keyword names)."""
-    signature = inspect.signature(type(model).__init__)
-    options = {}
-    for name, parameter in list(signature.parameters.items())[2:]:
-        if parameter.kind in (parameter.VAR_POSITIONAL, parameter.VAR_KEYWORD):
-            continue
-        if not hasattr(model, name):
-            raise CompiledUnavailable(f"{type(model).__name__}: option {name!r} is not kept as "
-                                      f"an attribute; cannot rebuild it with symbolic tyres")
-        options[name] = getattr(model, name)
-    return options
+    """The model's constructor options (:meth:`vehicle.model.Model.constructor_options`)."""
+    try:
+        return model.constructor_options()
+    except VehicleError as error:
+        raise CompiledUnavailable(f"{error}; cannot rebuild it with symbolic tyres") from error
 
 
 def _rebuild(model, params):
