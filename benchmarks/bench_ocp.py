@@ -16,24 +16,35 @@ from IPOPT/FATROP's statistics), then the ratios condensed/lifted of solve time 
 the difference in T and J (the benchmark compares T at the same N and scheme; issue 17 asks 1e-6).
 Also a sweep over mu (one build, NLP parameter) against rebuilding the NLP per value.
 
-Measured (2 cores, quiet, session 4): lifted IPOPT 49 iterations, 0.95-0.98 s; FATROP on the lifted
-NLP 51 iterations, 1.17 s (8.3 ms per search direction); condensed IPOPT 46 iterations, 0.40-0.56 s
-(ratio 0.59 to lifted in one run), T and J equal to the lifted NLP's to 6e-7 / 3e-7 s. The condensed
-interval functions now carry the implicit-function theorem's pieces (R_z^-1 by symbolic QR, z_w,
-the multipliers, the reduced Hessian, the Newton step) and run on vehicle.compiled's 8 vector lanes
-(3.4-4.5x CasADi's scalar C per function); a cold build of them 9 s, then cached. What bounds the
-condensed solve now: IPOPT with MUMPS itself, about 0.2-0.3 s of it (46 iterations on the 1 206-variable
-KKT system); a 0.1-s solve needs a stage-wise solver on the condensed stages. FATROP on the condensed
-stages (nx 7, nu 2, measured with a CasADi rootfinder prototype) spent 1.3 ms per search direction,
-but CasADi's FATROP interface takes no user derivative functions (only IPOPT's has grad_f/jac_g/
-hess_lag), and the rootfinder's own derivatives cost 44 ms per Hessian; CasADi's jit of the lifted
-NLP for FATROP generates 13 MB (expand=False) to 50 MB (expand=True) of C that gcc -O1 had not
-compiled after 8 minutes. IPOPT options (mu_strategy adaptive, probing, no NLP scaling, MUMPS
-scaling off, mu_init 1e-2): same iterations, within the noise.
+Measured (2 cores, quiet, session 6): lifted IPOPT 49 iterations, 0.91-0.94 s; FATROP on the lifted
+NLP 51 iterations, 0.79 s (4.8 ms per search direction); condensed IPOPT 46 iterations,
+0.267-0.280 s (ratio 0.28 to lifted in one run; 0.40-0.56 s in session 4), T and J equal to the
+lifted NLP's to 6e-7 / 3e-7 s. The condensed interval functions carry the implicit-function
+theorem's pieces (R_z^-1 by symbolic QR, z_w, the multipliers, the reduced Hessian, the Newton
+step) and run on vehicle.compiled's 8 vector lanes (3.4-4.5x CasADi's scalar C per function); a
+cold build of them 9 s, then cached. Session 6: each point's Newton starts from the tangent
+prediction z_last + z_w dW (3.3 steps a point; the chord method it replaced took 7 residuals and
+failed in 27 of 61 points), the Newton step is one solve with R_z (not R_z^-1 R: 155 against
+213 us), and MUMPS runs without its own scaling and IPOPT without its residual check of each
+linear solve (21 % less CPU per solve, the same iterations over 24 (mu, B) variants, T to 3e-13;
+on the lifted NLP these options gave nothing, so they are the condensed build's only). What
+bounds the condensed solve now (IPOPT's statistics): IPOPT itself 0.12 s of it (0.087 s in the
+linear solves: 46 iterations on the 1 206-variable KKT system), the callbacks 0.14-0.15 s; a
+0.1-s solve needs a stage-wise solver on the condensed stages AND cheaper evaluations. FATROP on
+the condensed stages (nx 7, nu 2, measured with a CasADi rootfinder prototype) spent 1.3 ms per
+search direction, but CasADi's FATROP interface takes no user derivative functions (only IPOPT's
+has grad_f/jac_g/hess_lag), and the rootfinder's own derivatives cost 44 ms per Hessian; CasADi's
+jit of the lifted NLP for FATROP generates 13 MB (expand=False) to 50 MB (expand=True) of C that
+gcc -O1 had not compiled after 8 minutes. Other IPOPT options (mu_strategy adaptive, probing, no
+NLP scaling, mu_init 1e-2, MUMPS orderings 0/2/4/5/6, max_soc 0): the same or more iterations,
+within the noise; IPOPT warm starts from the nominal optimum of a (mu, B) sweep (multipliers
+with mu_init 1e-6 ... 1e-2, or the primal point only) took as many or more iterations and ended
+in other local minima up to 4.6e-3 s lower in 8 of 16 variants, so sweeps stay cold.
 Sweeps: over mu 0.9 ... 0.95 (1-D), neighbour starts 22 iterations against 45 cold, T within
 7.7e-7 s of the cold solves; through the sweep engine, Latin-hypercube variants of (mu, B) cold on
-2 workers: 40 in 7.6 s (0.19 s a variant), and 1 000 measured directly (BENCH_OCP_SWEEP_CASES=1000)
-in 206.5 s = 3.4 min, none failed, 44 iterations median (target 3 min not met).
+2 workers: 40 in 5.6 s (0.14 s a variant), and 1 000 measured directly (BENCH_OCP_SWEEP_CASES=1000)
+in 126.2 s = 2.1 min, none failed, 44 iterations median, solve median 0.241 s (target 3 min met;
+206.5 s = 3.4 min in session 4).
 """
 
 from __future__ import annotations

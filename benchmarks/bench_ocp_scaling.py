@@ -16,16 +16,17 @@ tracemalloc would not see; freed heap is returned first with malloc_trim and
 Writes the table and results/benchmark_ocp_scaling.png (log-log: solve time against N, the
 reference slope N^1 drawn through the condensed CPU time at N = 150; build time; memory).
 
-Measured (2 cores shared with other sessions, load average 1.6-3.9, so wall times scatter by up
-to 2x; the CPU column is the steadier): CPU per solve, condensed / lifted, N = 51: 0.25 / 0.27 s,
-99: 0.36 / 0.61, 150: 0.51 / 0.87, 300: 1.07-1.14 / 1.74-2.01, 600: 2.14-2.31 / 3.34-4.07 s —
-both close to linear in N (log-log slopes 0.8-0.9 condensed, 1.0-1.1 lifted: IPOPT's iterations
-stay at 41-54 and the banded KKT factorisation is linear in N), the condensed 0.56-0.64 of the
-lifted from N = 99 on (about 3.5-5 ms CPU per interval, so 0.1 s at N = 150 is out of reach for
-IPOPT on this formulation); build: lifted 0.7 s at N = 51 to 13-17 s at 600 (slope 1.2),
-condensed 0.07-0.2 s at every N (the interval functions do not depend on N and come from the
-compile cache); memory: lifted about 1.0 MiB per interval, condensed about 0.2-0.27 MiB; T equal
-to 6e-7 s at N = 150 (2.7e-6 at 600: two local solutions within IPOPT's tol).
+Measured in session 6 (2 cores, quiet, load average 1.1-1.3): CPU per solve, condensed / lifted,
+N = 51: 0.16 / 0.29 s, 99: 0.19 / 0.68, 150: 0.27 / 0.91, 300: 0.54 / 1.59, 600: 1.34 / 3.32 s
+(session 4, loaded: 0.25 / 0.27, 0.36 / 0.61, 0.51 / 0.87, 1.07-1.14 / 1.74-2.01,
+2.14-2.31 / 3.34-4.07) — both close to linear in N (log-log slopes 0.89 condensed, 0.95 lifted:
+IPOPT's iterations stay at 41-54 and the banded KKT factorisation is linear in N), the condensed
+0.28-0.40 of the lifted from N = 99 on (about 1.8 ms CPU per interval, so 0.1 s at N = 150 is
+out of reach for IPOPT on this formulation); build: lifted 0.8 s at N = 51 to 9.4 s at 600
+(slope 1.0), condensed 0.6 s at every N (the interval functions do not depend on N and come
+from the compile cache: generating their C to find it there is most of it); memory: lifted
+about 1.0 MiB per interval, condensed about 0.13-0.22 MiB; T equal to 6e-7 s at N = 150
+(2.7e-6 at 600: two local solutions within IPOPT's tol).
 """
 
 from __future__ import annotations

@@ -45,8 +45,9 @@ pure-slip peak, where that model holds the force at 0.999 D, a flat spot. With t
 -10 kN it converges in 11 iterations (15 s to build the expanded NLP) but brakes at that bound
 all along, so the answer is the bound's, not the tyre's. scenarios.ocp.models now bounds each
 wheel's command by 0.98 of its tyre's peak D(Fz) (COMMAND_UTILISATION_LIMIT), with which the
-VD-OCP-1 corner on that single track converges (70 iterations at N = 30); this braking OCP has not
-been moved onto it yet.
+VD-OCP-1 corner on that single track converges (61 iterations at N = 30, with the command
+smoothing of COMMAND_BLEND_N and COMMAND_HOLD_FROM); this braking OCP has not been moved onto it
+yet.
 """
 
 from __future__ import annotations

@@ -49,9 +49,9 @@ CORNERS = (("fl", "front"), ("fr", "front"), ("rl", "rear"), ("rr", "rear"))
 # inversion's own hold (FORCE_RATIO_MAX = 0.999) 3 000 iterations without convergence (lifted
 # and condensed); at 0.99 lifted 59 and condensed 74 iterations, but the same condensed NLP with
 # tyre factors as parameters (equal to round-off) ran past 400; at 0.98 lifted 70, condensed 52,
-# parametric condensed 52 (T = 6.535771 s, equal to 1e-15). d arcsin(r)/dr = 1/sqrt(1 - r^2), the
-# slip's slope in the command, is 22 at 0.999, 7 at 0.99, 5 at 0.98. The bound costs about 2 ms
-# of T per 1 % of command (6.53339 s at 0.99).
+# parametric condensed 52 (T = 6.535771 s, equal to 1e-15; all before the command smoothing
+# below). d arcsin(r)/dr = 1/sqrt(1 - r^2), the slip's slope in the command, is 22 at 0.999, 7 at
+# 0.99, 5 at 0.98. The bound costs about 2 ms of T per 1 % of command (6.53339 s at 0.99).
 COMMAND_UTILISATION_LIMIT = 0.98
 assert COMMAND_UTILISATION_LIMIT < FORCE_RATIO_MAX
 # the single track's command smoothing (vehicle.single_track: command_blend_n, command_hold_from;

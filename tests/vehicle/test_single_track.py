@@ -148,8 +148,8 @@ def test_smoothed_commands_change_the_model_only_near_the_kinks(sedan_no_camber)
         o = smooth.outputs(x0, smooth.control(0.02, force))
         t = force / 50.0
         blend = 50.0 * (0.5 * t + 0.1875 + t * t * (0.375 - 0.0625 * t * t))
-        assert 2 * o["longitudinal_force_command_fl_n"] == pytest.approx(b * force + (f - b) * blend,
-                                                                         abs=1e-9)
+        expected = b * force + (f - b) * blend
+        assert 2 * o["longitudinal_force_command_fl_n"] == pytest.approx(expected, abs=1e-9)
     from tyre import backend
     t, load = p.tyre_rear, 3500.0
     peak = float(t.peak_longitudinal_force(load))
