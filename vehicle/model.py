@@ -284,7 +284,7 @@ class Model:
             options[name] = getattr(self, name)
         return options
 
-    def with_options(self, **changes) -> "Model":
+    def with_options(self, **changes: object) -> "Model":
         """The same model class on the same parameters, with these constructor options changed
         (the others as this model has them)."""
         options = self.constructor_options()
