@@ -126,6 +126,24 @@ def check_speed(speed_m_s, what="speed_m_s"):
     return value
 
 
+def check_command_blend(width):
+    """The width [N] of the brake/drive split's blend (the models' ``command_blend_n``) as a
+    float, or VehicleError unless it is a finite number >= 0 N."""
+    if not (isinstance(width, (int, float)) and not isinstance(width, bool)
+            and math.isfinite(width) and width >= 0.0):
+        raise VehicleError(f"command_blend_n = {width!r} N; expected a finite value >= 0 N")
+    return float(width)
+
+
+def smooth_positive_part(x, width, bk):
+    """max(x, 0) where |x| >= width > 0; between, width (t/2 + 3/16 + 3 t^2/8 - t^4/16) with
+    t = x/width, which meets it in value, slope and curvature at t = +-1 (C2, convex)."""
+    t = x / width
+    t2 = t * t
+    inside = width * (0.5 * t + 0.1875 + t2 * (0.375 - 0.0625 * t2))
+    return bk.where(x * x < width * width, inside, bk.fmax(x, 0.0))
+
+
 def check_finite(what, value, unit):
     """VehicleError unless every entry of a numeric value is finite (symbols pass through)."""
     if _backend.is_symbolic(value):

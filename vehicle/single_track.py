@@ -45,7 +45,7 @@ as the paper's combined model prescribes for a given slip ratio. Outputs report 
 For an optimiser (``command_blend_n``, ``command_hold_from``; off by default, used by
 scenarios.ocp.models), two kinks of this chain are smoothed: the split's slope jumps at F = 0
 (front share f driving, b braking), so F_front = b F + (f - b) max_w(F), max_w the C2 quartic
-blend of max(F, 0) over |F| < w (:func:`smooth_positive_part`), equal outside it; and a wheel's
+blend of max(F, 0) over |F| < w (vehicle.model.smooth_positive_part), equal outside it; and a wheel's
 command beyond r0 of its tyre's peak |Fx0| is eased by a tanh (vehicle.chassis.soft_clamp) to
 stay below COMMAND_HOLD_LIMIT (0.999) of it, so that the tyre's own hold is never reached.
 
@@ -72,7 +72,6 @@ K = m/L (b/C_af - a/C_ar) (understeer gradient, rad per m/s^2).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -88,10 +87,10 @@ from vehicle import understeer_budget
 from vehicle.chassis import soft_clamp
 from vehicle.errors import VehicleError
 from vehicle.model import (LOOP_ACCELERATION_LIMIT_M_S2, ROLL_STATES, CornerChassis, Evaluation,
-                           Model, SteerLoop, bounded_guess, check_finite, check_roll_model,
-                           check_speed, cos_sin, derivative_at_zero, is_zero, named_outputs,
-                           path_rates, roll_dynamics, slip_speed, solve_wheel_loads, warm_start,
-                           wheel_sum)
+                           Model, SteerLoop, bounded_guess, check_command_blend, check_finite,
+                           check_roll_model, check_speed, cos_sin, derivative_at_zero, is_zero,
+                           named_outputs, path_rates, roll_dynamics, slip_speed,
+                           smooth_positive_part, solve_wheel_loads, warm_start, wheel_sum)
 from vehicle.relaxation import LAG_STATES, WheelLags, check_model, with_lag_states
 
 if TYPE_CHECKING:
@@ -178,16 +177,13 @@ class SingleTrack(Model):
 
     # ------------------------------------------------------------------ commands to slip
     def _set_command_smoothing(self, blend_n, hold_from):
-        def number(value):
-            return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-        if not (number(blend_n) and math.isfinite(blend_n) and blend_n >= 0.0):
-            raise VehicleError(f"command_blend_n = {blend_n!r} N; expected a finite value >= 0 N")
-        if hold_from is not None and not (number(hold_from)
+        blend_n = check_command_blend(blend_n)
+        if hold_from is not None and not (isinstance(hold_from, (int, float))
+                                          and not isinstance(hold_from, bool)
                                           and 0.0 < hold_from < COMMAND_HOLD_LIMIT):
             raise VehicleError(f"command_hold_from = {hold_from!r}; expected None or a fraction "
                                f"of the tyre's peak in (0, {COMMAND_HOLD_LIMIT})")
-        self.command_blend_n = float(blend_n)
+        self.command_blend_n = blend_n
         self.command_hold_from = None if hold_from is None else float(hold_from)
 
     @property
@@ -199,7 +195,7 @@ class SingleTrack(Model):
     def _front_command(self, force, bk):
         """The front axle's share of the longitudinal command [N]: the drive layout's share f
         when driving, the brake balance b when braking; with command_blend_n = w > 0,
-        b F + (f - b) max_w(F) (:func:`smooth_positive_part`), the same outside |F| < w and
+        b F + (f - b) max_w(F) (vehicle.model.smooth_positive_part), the same outside |F| < w and
         twice differentiable at F = 0."""
         p = self.params
         if self.command_blend_n == 0.0:
@@ -804,15 +800,6 @@ class SingleTrack(Model):
                                f"{solution.message}")
         x0[rows[1:]] = solution.x[1:]
         return x0, command(solution.x[0])
-
-
-def smooth_positive_part(x, width, bk):
-    """max(x, 0) where |x| >= width > 0; between, width (t/2 + 3/16 + 3 t^2/8 - t^4/16) with
-    t = x/width, which meets it in value, slope and curvature at t = +-1 (C2, convex)."""
-    t = x / width
-    t2 = t * t
-    inside = width * (0.5 * t + 0.1875 + t2 * (0.375 - 0.0625 * t2))
-    return bk.where(x * x < width * width, inside, bk.fmax(x, 0.0))
 
 
 def single_track(params: VehicleParameters | str, linear: bool = False,

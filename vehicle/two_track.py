@@ -64,10 +64,10 @@ from vehicle import suspension as sus
 from vehicle.errors import VehicleError
 from vehicle.layout import Layout
 from vehicle.model import (LOOP_ACCELERATION_LIMIT_M_S2, ROLL_STATES, CornerChassis, Evaluation,
-                           Model, SteerLoop, bounded_guess, check_finite, check_roll_model,
-                           check_speed, cos_sin, is_zero, named_outputs, path_rates,
-                           roll_dynamics, slip_speed, solve_wheel_loads, warm_start, wheel_slips,
-                           wheel_sum)
+                           Model, SteerLoop, bounded_guess, check_command_blend, check_finite,
+                           check_roll_model, check_speed, cos_sin, is_zero, named_outputs,
+                           path_rates, roll_dynamics, slip_speed, smooth_positive_part,
+                           solve_wheel_loads, warm_start, wheel_slips, wheel_sum)
 from vehicle.relaxation import (KAPPA_LAG_STATES, LAG_STATES, WheelLags, check_model,
                                 with_lag_states)
 
@@ -95,8 +95,10 @@ class TwoTrack(Model):
     def __init__(self, params: VehicleParameters, low_speed_m_s: float = 0.5,
                  brake_hold_speed_rad_s: float = 0.05, load_transfer: bool = True,
                  load_transfer_iterations: int = 2, aligning_torque: bool = True,
-                 roll: str = "quasi_static", relaxation: str = "off"):
+                 roll: str = "quasi_static", relaxation: str = "off",
+                 command_blend_n: float = 0.0):
         roll = check_roll_model(roll, params)
+        self.command_blend_n = check_command_blend(command_blend_n)
         self.relaxation = check_model(relaxation)
         # roll="dynamic": two more dynamic states; relaxation="on": the eight lag states
         self.state_names = with_lag_states(
@@ -455,20 +457,34 @@ class TwoTrack(Model):
     def wheel_torques(self, longitudinal_force: ArrayLike) -> tuple[tuple, tuple]:
         """(drive torques (4), brake torques (4)) [N m] for a total longitudinal force command [N]
         (> 0 drive by the drive layout, < 0 brake by the brake balance; the brake-balance
-        helper). Works on floats, numpy arrays and CasADi expressions."""
+        helper). With command_blend_n = w > 0 the drive force is max_w(F)
+        (vehicle.model.smooth_positive_part) and the brake force max_w(F) - F: the same
+        outside |F| < w, twice differentiable at F = 0. Works on floats, numpy arrays and
+        CasADi expressions."""
         p = self.params
         bk = _backend.select(longitudinal_force)
         if bk is _backend.MATH:
             bk = _backend.NUMPY
         R = p.wheel_radius_m
-        drive = bk.fmax(longitudinal_force, 0.0) * R
-        brake = bk.fmax(-longitudinal_force, 0.0) * R
+        if self.command_blend_n == 0.0:
+            drive = bk.fmax(longitudinal_force, 0.0) * R
+            brake = bk.fmax(-longitudinal_force, 0.0) * R
+        else:   # max(F, 0) blended C2 over |F| < w; drive - brake = F exactly, both >= 0
+            positive = smooth_positive_part(longitudinal_force, self.command_blend_n, bk)
+            drive = positive * R
+            brake = (positive - longitudinal_force) * R
         df, bf = p.drive_front_share, p.brake_front_fraction
         drive_t = (0.5 * df * drive, 0.5 * df * drive, 0.5 * (1 - df) * drive,
                    0.5 * (1 - df) * drive)
         brake_t = (0.5 * bf * brake, 0.5 * bf * brake, 0.5 * (1 - bf) * brake,
                    0.5 * (1 - bf) * brake)
         return drive_t, brake_t
+
+    @property
+    def smooth_commands(self) -> bool:
+        """True when the command's brake/drive split is smoothed (command_blend_n > 0; see
+        :func:`two_track`)."""
+        return self.command_blend_n > 0.0
 
     def control(self, steer_angle: ArrayLike, longitudinal_force: ArrayLike,
                 rear_steer_angle: ArrayLike = 0.0) -> ArrayLike:
@@ -555,7 +571,13 @@ def two_track(params: VehicleParameters | str, **options: Any) -> TwoTrack:
     torques act on the yaw moment and the compliance steer), roll ("quasi_static", the default,
     or "dynamic": the roll degree of freedom), relaxation ("off", the default, or "on": the
     transient tyre, vehicle.relaxation: each wheel's lagged slips kappa_lag_*, alpha_lag_*_rad
-    as states, the tyre forces at them).
+    as states, the tyre forces at them); command_blend_n (default 0: the command as described
+    in :meth:`TwoTrack.wheel_torques`), the smoothing an optimiser needs: the brake/drive split
+    of the force command F, whose slope jumps at F = 0 (the drive layout's shares driving, the
+    brake balance's braking), blended twice differentiably over |F| < command_blend_n [N]: the
+    drive force max_w(F) (vehicle.model.smooth_positive_part), the brake force
+    max_w(F) - F, so that both overlap by at most 0.1875 w at F = 0 and sum to F exactly
+    (scenarios.ocp.models).
     """
     from vehicle.parameters import load
     return TwoTrack(load(params), **options)

@@ -24,7 +24,9 @@ model's load-transfer loop, not its first two (at guessed loads), whose commands
 the model's commands are therefore held smoothly from 0.99 D on, below the inversion's hold
 (COMMAND_HOLD_FROM), and the brake/drive split of the command, whose slope jumps at F = 0, is
 blended over |F| < 50 N (COMMAND_BLEND_N): both were kinks at the optimum of tyres.peak = 1.05.
-The two-track needs no such bound: its wheel torques spin the wheels, and the slip follows.
+The two-track needs no such bound: its wheel torques spin the wheels, and the slip follows;
+its brake/drive split of the command (the wheel torques) has the same kink at F = 0 and is
+blended over the same |F| < 50 N (vehicle.two_track: command_blend_n).
 """
 
 from __future__ import annotations
@@ -64,6 +66,12 @@ assert COMMAND_UTILISATION_LIMIT < FORCE_RATIO_MAX
 # guesses (its first two evaluations; commands reach 1.12 D there, the final ones <= 0.98 D):
 # rr on interval 1, rl on interval 14 crossed it 15-85 times in 150 iterations. Either alone
 # smoothed, 1.05 still fails; both: it converges, and 0.9-1.1 move by < 5e-5 s.
+# The two-track (vehicle.two_track: command_blend_n, the same blend of its wheel torques'
+# split): without it tyres.peak = 1.05 stopped at 500 iterations (N = 30, Opti, from the
+# benchmark's optimum; 0.95 and 1.0 converged), the optimum's command on interval 11 being
+# 0 N; in the last 150 iterations it changed sign in 129 of 149 steps (-43 .. +217 N), the
+# split's only branch crossed (no other fmax/fmin/abs/where of the model's numpy path
+# flipped). With it 1.05 converges in 67 iterations; 0.95 and 1.0 move by < 1e-6 s.
 COMMAND_BLEND_N = 50.0
 COMMAND_HOLD_FROM = 0.99
 POWER_LIMIT_W = 150e3   # VD-OCP-1's P_max
@@ -90,12 +98,13 @@ def vd_ocp_1_car(base="midsize_sedan", tyre_name="bakker1987"):
 def curvilinear(m, power_limit_w: float = POWER_LIMIT_W,
                 name: str | None = None) -> ocp.CurvilinearModel:
     """A :class:`scenarios.ocp.CurvilinearModel` of the vehicle model ``m`` (the single track
-    with its commands smoothed, COMMAND_BLEND_N and COMMAND_HOLD_FROM, unless ``m`` has a
-    smoothing of its own)."""
+    with its commands smoothed, COMMAND_BLEND_N and COMMAND_HOLD_FROM, the two-track with its
+    command's split blended over COMMAND_BLEND_N, unless ``m`` has a smoothing of its own)."""
     # the single track's force commands are bounded by its tyres' peaks (module docstring)
     limited = "longitudinal_force_n" in m.input_names
-    if limited and not m.smooth_commands:
-        m = m.with_options(command_blend_n=COMMAND_BLEND_N, command_hold_from=COMMAND_HOLD_FROM)
+    if not m.smooth_commands:
+        hold = {"command_hold_from": COMMAND_HOLD_FROM} if limited else {}
+        m = m.with_options(command_blend_n=COMMAND_BLEND_N, **hold)
     dynamic = tuple(m.dynamic_state_names)
     index = {n: m.state_index(n) for n in dynamic}
     nd = len(dynamic)

@@ -111,7 +111,7 @@ def test_smooth_positive_part_meets_max_in_value_slope_and_curvature():
     """max_w(x) of the command split: max(x, 0) for |x| >= w; C2 at x = +-w (one-sided slopes
     and curvatures by differences agree), convex and above max(x, 0) inside."""
     from tyre import backend
-    from vehicle.single_track import smooth_positive_part
+    from vehicle.model import smooth_positive_part
 
     w = 50.0
     f = lambda x: smooth_positive_part(np.asarray(x, float), w, backend.NUMPY)  # noqa: E731

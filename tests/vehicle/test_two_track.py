@@ -156,6 +156,32 @@ def test_control_distributes_drive_and_brake(sedan):
     assert batch.shape == (m.n_inputs, 2)
 
 
+def test_blended_command_split_changes_the_inputs_only_near_zero(sedan):
+    """command_blend_n = 50 N (off by default; scenarios.ocp.models turns it on): the wheel
+    torques equal the plain split's for |F| >= 50 N; inside, the drive force is the C2 blend
+    max_w(F) and the brake force max_w(F) - F, both >= 0, their difference F exactly."""
+    plain = vehicle.two_track(sedan)
+    smooth = plain.with_options(command_blend_n=50.0)
+    assert smooth.smooth_commands and not plain.smooth_commands
+    assert plain.command_blend_n == 0.0
+    for force in (-6000.0, -50.0, 50.0, 2000.0):
+        np.testing.assert_allclose(smooth.control(0.1, force), plain.control(0.1, force),
+                                   rtol=1e-12, atol=1e-12)
+    R = sedan.wheel_radius_m
+    drive_i = [smooth.input_index(f"drive_torque_{c}_n_m") for c in ("fl", "fr", "rl", "rr")]
+    brake_i = [smooth.input_index(f"brake_torque_{c}_n_m") for c in ("fl", "fr", "rl", "rr")]
+    for force in (-20.0, 0.0, 20.0):
+        u = smooth.control(0.1, force)
+        t = force / 50.0
+        blend = 50.0 * (0.5 * t + 0.1875 + t * t * (0.375 - 0.0625 * t * t))
+        assert u[drive_i].sum() / R == pytest.approx(blend, abs=1e-9)
+        assert u[brake_i].sum() / R == pytest.approx(blend - force, abs=1e-9)
+        assert np.all(u[drive_i] >= 0.0) and np.all(u[brake_i] >= 0.0)
+        assert smooth.longitudinal_command(u) == pytest.approx(force, abs=1e-9)
+    with pytest.raises(vehicle.VehicleError, match=r"command_blend_n = -1.0 N"):
+        plain.with_options(command_blend_n=-1.0)
+
+
 def test_ackermann_geometry(sedan):
     m = vehicle.two_track(sedan.replace(ackermann_factor=1.0))
     import tyre.backend as bk
