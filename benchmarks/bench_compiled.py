@@ -23,6 +23,13 @@
 
 Targets (issue 17): batch >= 10 000 vehicle-s per wall s at M = 10 000 and >= 8x numpy; one
 two-track run >= 3 000x real time; forces with per-point loads <= 4x the inline curve.
+
+What bounds the one-vehicle run (session 6, dt = 20 ms: 1 609-1 709x real time): simulate_batch's
+Python is 0.8 ms of a 6.2-6.6 ms run, the C loop the rest (about 11.6 us a step). Instructions
+of a step by valgrind's callgrind (1 500 steps): libm's atan 38 % (about 52 instructions a call,
+276 calls a step: 19 per tyre evaluation, 16 tyre evaluations a step), tan 20 %, atan2 10 %,
+exp 3 %, the generated step's own code 30 %; so 3 000x needs fewer or cheaper transcendental
+functions per tyre evaluation, not less overhead.
 """
 
 from __future__ import annotations
