@@ -4,6 +4,8 @@ engine's ``scenario = "vd_ocp_1"`` with ``model = "single_track" | "two_track"``
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -120,6 +122,23 @@ def test_single_track_with_5_percent_more_grip_converges_at_30_intervals(car):
     utilisation = max(np.abs(result.outputs[f"command_utilisation_{c}"]).max()
                       for c, _ in models.CORNERS)
     assert utilisation <= models.COMMAND_UTILISATION_LIMIT + 1e-6
+    assert guess.manoeuvre_time_s < result.manoeuvre_time_s
+
+
+def test_two_track_with_5_percent_more_grip_converges_at_30_intervals(car):
+    """tyres.peak = 1.05 on the two-track at N = 30 (its Opti NLP, as the sweep builds it):
+    it stopped at 500 iterations while the split of its force command into drive and brake
+    torques (fmax(+-F, 0), its slope jumping at F = 0) was crossed by the late iterates at the
+    optimum's F = 0 on interval 11; with the blend models.curvilinear turns on
+    (COMMAND_BLEND_N) it converges within 200 iterations, and T is above the benchmark
+    model's at the same N (results/vd_ocp_1_fidelity)."""
+    from scenarios.ocp.studies import PROJECT_MODEL_OPTIONS
+
+    guess = vd_ocp_1.solve(intervals=30)
+    m = vehicle.two_track(with_factors(car, {"tyres.peak": 1.05}))
+    options = dataclasses.replace(PROJECT_MODEL_OPTIONS, max_iterations=200)
+    result = ocp.solve(models.problem(m, vd_ocp_1.road(), 30, guess=guess), options)
+    assert result.success, result.report()
     assert guess.manoeuvre_time_s < result.manoeuvre_time_s
 
 
