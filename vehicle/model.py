@@ -61,6 +61,7 @@ steps 5e-4 m/s^2 and 4e-6 rad (``compliance_steer_residual_rad``). A rigid chass
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -135,6 +136,17 @@ def check_command_blend(width):
     return float(width)
 
 
+def check_command_hold(fraction, limit):
+    """The models' ``command_hold_from`` (a fraction of a tyre's peak |Fx0|, or None) as a
+    float or None, or VehicleError unless it is None or a number in (0, limit)."""
+    if fraction is not None and not (isinstance(fraction, (int, float))
+                                     and not isinstance(fraction, bool)
+                                     and 0.0 < fraction < limit):
+        raise VehicleError(f"command_hold_from = {fraction!r}; expected None or a fraction of "
+                           f"the tyre's peak in (0, {limit})")
+    return None if fraction is None else float(fraction)
+
+
 def smooth_positive_part(x, width, bk):
     """max(x, 0) where |x| >= width > 0; between, width (t/2 + 3/16 + 3 t^2/8 - t^4/16) with
     t = x/width, which meets it in value, slope and curvature at t = +-1 (C2, convex)."""
@@ -142,6 +154,15 @@ def smooth_positive_part(x, width, bk):
     t2 = t * t
     inside = width * (0.5 * t + 0.1875 + t2 * (0.375 - 0.0625 * t2))
     return bk.where(x * x < width * width, inside, bk.fmax(x, 0.0))
+
+
+def command_split(force, width, bk):
+    """(drive, brake) [N], both >= 0, of a signed longitudinal command F (> 0 drive, < 0 brake),
+    drive - brake = F exactly: drive = max(F, 0), or with the models' ``command_blend_n`` =
+    width > 0 its C2 blend :func:`smooth_positive_part` (the split into the drive layout's and
+    the brake balance's shares has a slope that jumps at F = 0: a kink for an optimiser)."""
+    drive = bk.fmax(force, 0.0) if width == 0.0 else smooth_positive_part(force, width, bk)
+    return drive, drive - force
 
 
 def check_finite(what, value, unit):
@@ -290,8 +311,6 @@ class Model:
         """The model's constructor options (after ``params``), read back from its attributes of
         the constructor's keyword names: ``type(m)(m.params, **m.constructor_options())`` is the
         same model. VehicleError names an option the class does not keep as an attribute."""
-        import inspect
-
         options = {}
         for name, parameter in list(inspect.signature(type(self).__init__).parameters.items())[2:]:
             if parameter.kind in (parameter.VAR_POSITIONAL, parameter.VAR_KEYWORD):

@@ -45,7 +45,7 @@ as the paper's combined model prescribes for a given slip ratio. Outputs report 
 For an optimiser (``command_blend_n``, ``command_hold_from``; off by default, used by
 scenarios.ocp.models), two kinks of this chain are smoothed: the split's slope jumps at F = 0
 (front share f driving, b braking), so F_front = b F + (f - b) max_w(F), max_w the C2 quartic
-blend of max(F, 0) over |F| < w (vehicle.model.smooth_positive_part), equal outside it; and a wheel's
+blend of max(F, 0) over |F| < w (vehicle.model.command_split), equal outside it; and a wheel's
 command beyond r0 of its tyre's peak |Fx0| is eased by a tanh (vehicle.chassis.soft_clamp) to
 stay below COMMAND_HOLD_LIMIT (0.999) of it, so that the tyre's own hold is never reached.
 
@@ -87,10 +87,10 @@ from vehicle import understeer_budget
 from vehicle.chassis import soft_clamp
 from vehicle.errors import VehicleError
 from vehicle.model import (LOOP_ACCELERATION_LIMIT_M_S2, ROLL_STATES, CornerChassis, Evaluation,
-                           Model, SteerLoop, bounded_guess, check_command_blend, check_finite,
-                           check_roll_model, check_speed, cos_sin, derivative_at_zero, is_zero,
-                           named_outputs, path_rates, roll_dynamics, slip_speed,
-                           smooth_positive_part, solve_wheel_loads, warm_start, wheel_sum)
+                           Model, SteerLoop, bounded_guess, check_command_blend, check_command_hold,
+                           check_finite, check_roll_model, check_speed, command_split, cos_sin,
+                           derivative_at_zero, is_zero, named_outputs, path_rates, roll_dynamics,
+                           slip_speed, solve_wheel_loads, warm_start, wheel_sum)
 from vehicle.relaxation import LAG_STATES, WheelLags, check_model, with_lag_states
 
 if TYPE_CHECKING:
@@ -116,7 +116,8 @@ class SingleTrack(Model):
                  relaxation: str = "off", command_blend_n: float = 0.0,
                  command_hold_from: float | None = None):
         roll = check_roll_model(roll, params)
-        self._set_command_smoothing(command_blend_n, command_hold_from)
+        self.command_blend_n = check_command_blend(command_blend_n)
+        self.command_hold_from = check_command_hold(command_hold_from, COMMAND_HOLD_LIMIT)
         self.relaxation = check_model(relaxation)
         if self.relaxation == "on" and linear:
             raise VehicleError("relaxation = 'on' needs the nonlinear single-track (linear="
@@ -176,33 +177,11 @@ class SingleTrack(Model):
             self._linear = self._linear_coefficients()
 
     # ------------------------------------------------------------------ commands to slip
-    def _set_command_smoothing(self, blend_n, hold_from):
-        blend_n = check_command_blend(blend_n)
-        if hold_from is not None and not (isinstance(hold_from, (int, float))
-                                          and not isinstance(hold_from, bool)
-                                          and 0.0 < hold_from < COMMAND_HOLD_LIMIT):
-            raise VehicleError(f"command_hold_from = {hold_from!r}; expected None or a fraction "
-                               f"of the tyre's peak in (0, {COMMAND_HOLD_LIMIT})")
-        self.command_blend_n = blend_n
-        self.command_hold_from = None if hold_from is None else float(hold_from)
-
     @property
     def smooth_commands(self) -> bool:
         """True when the command's split or its hold is smoothed (command_blend_n > 0 or
         command_hold_from set; see :func:`single_track`)."""
         return self.command_blend_n > 0.0 or self.command_hold_from is not None
-
-    def _front_command(self, force, bk):
-        """The front axle's share of the longitudinal command [N]: the drive layout's share f
-        when driving, the brake balance b when braking; with command_blend_n = w > 0,
-        b F + (f - b) max_w(F) (vehicle.model.smooth_positive_part), the same outside |F| < w and
-        twice differentiable at F = 0."""
-        p = self.params
-        if self.command_blend_n == 0.0:
-            front_share = bk.where(force > 0.0, p.drive_front_share, p.brake_front_fraction)
-            return front_share * force
-        b, f = p.brake_front_fraction, p.drive_front_share
-        return b * force + (f - b) * smooth_positive_part(force, self.command_blend_n, bk)
 
     def _slip_ratio(self, t, command, load, bk):
         """The slip ratio of tyre t for a wheel's command [N] at its load [N] (the tyre's pure-
@@ -404,7 +383,9 @@ class SingleTrack(Model):
             if not self.lateral_load_transfer:
                 offsets = (0.0 * roll_angle, 0.0 * roll_angle)
 
-        command_f = self._front_command(force, bk)
+        # the front axle's share: the drive layout's of the drive, the brake balance's of the brake
+        drive, brake = command_split(force, self.command_blend_n, bk)
+        command_f = p.drive_front_share * drive - p.brake_front_fraction * brake
         command_r = force - command_f
         drag = -0.5 * p.air_density_kg_m3 * p.drag_area_m2 * vx * bk.abs(vx)
         v_den_body = slip_speed(vx, v0, bk)
@@ -812,12 +793,8 @@ def single_track(params: VehicleParameters | str, linear: bool = False,
     ("quasi_static", the default, or "dynamic": the roll degree of freedom), relaxation ("off",
     the default, or "on": the transient tyre, vehicle.relaxation: each tyre's lagged slips
     kappa_lag_*, alpha_lag_*_rad as states, its forces at them; nonlinear model only);
-    command_blend_n and command_hold_from (defaults 0 and None: the command as described in
-    the module docstring), the smoothing an optimiser needs: the brake/drive split blended
-    twice differentiably over |F| < command_blend_n [N], and a wheel's command beyond
-    command_hold_from of its tyre's peak |Fx0| held smoothly below COMMAND_HOLD_LIMIT of it,
-    so that the tyre's own hold (0.999 D for the 1987 tyre, a kink) is never reached, not even
-    at the guessed loads the load-transfer loop starts from (scenarios.ocp.models).
+    command_blend_n [N] and command_hold_from (defaults 0 and None: off), the smoothing of the
+    command's split and of the tyre's hold that an optimiser needs (module docstring).
     """
     from vehicle.parameters import load
     return SingleTrack(load(params), linear=linear, **options)

@@ -65,8 +65,8 @@ from vehicle.errors import VehicleError
 from vehicle.layout import Layout
 from vehicle.model import (LOOP_ACCELERATION_LIMIT_M_S2, ROLL_STATES, CornerChassis, Evaluation,
                            Model, SteerLoop, bounded_guess, check_command_blend, check_finite,
-                           check_roll_model, check_speed, cos_sin, is_zero, named_outputs,
-                           path_rates, roll_dynamics, slip_speed, smooth_positive_part,
+                           check_roll_model, check_speed, command_split, cos_sin, is_zero,
+                           named_outputs, path_rates, roll_dynamics, slip_speed,
                            solve_wheel_loads, warm_start, wheel_slips, wheel_sum)
 from vehicle.relaxation import (KAPPA_LAG_STATES, LAG_STATES, WheelLags, check_model,
                                 with_lag_states)
@@ -457,22 +457,16 @@ class TwoTrack(Model):
     def wheel_torques(self, longitudinal_force: ArrayLike) -> tuple[tuple, tuple]:
         """(drive torques (4), brake torques (4)) [N m] for a total longitudinal force command [N]
         (> 0 drive by the drive layout, < 0 brake by the brake balance; the brake-balance
-        helper). With command_blend_n = w > 0 the drive force is max_w(F)
-        (vehicle.model.smooth_positive_part) and the brake force max_w(F) - F: the same
-        outside |F| < w, twice differentiable at F = 0. Works on floats, numpy arrays and
-        CasADi expressions."""
+        helper): the drive and brake forces of :func:`vehicle.model.command_split` (with
+        command_blend_n = w > 0 the same outside |F| < w, twice differentiable at F = 0) times
+        the wheel radius. Works on floats, numpy arrays and CasADi expressions."""
         p = self.params
         bk = _backend.select(longitudinal_force)
         if bk is _backend.MATH:
             bk = _backend.NUMPY
         R = p.wheel_radius_m
-        if self.command_blend_n == 0.0:
-            drive = bk.fmax(longitudinal_force, 0.0) * R
-            brake = bk.fmax(-longitudinal_force, 0.0) * R
-        else:   # max(F, 0) blended C2 over |F| < w; drive - brake = F exactly, both >= 0
-            positive = smooth_positive_part(longitudinal_force, self.command_blend_n, bk)
-            drive = positive * R
-            brake = (positive - longitudinal_force) * R
+        drive, brake = command_split(longitudinal_force, self.command_blend_n, bk)
+        drive, brake = drive * R, brake * R
         df, bf = p.drive_front_share, p.brake_front_fraction
         drive_t = (0.5 * df * drive, 0.5 * df * drive, 0.5 * (1 - df) * drive,
                    0.5 * (1 - df) * drive)
@@ -575,7 +569,7 @@ def two_track(params: VehicleParameters | str, **options: Any) -> TwoTrack:
     in :meth:`TwoTrack.wheel_torques`), the smoothing an optimiser needs: the brake/drive split
     of the force command F, whose slope jumps at F = 0 (the drive layout's shares driving, the
     brake balance's braking), blended twice differentiably over |F| < command_blend_n [N]: the
-    drive force max_w(F) (vehicle.model.smooth_positive_part), the brake force
+    drive force max_w(F) (vehicle.model.command_split), the brake force
     max_w(F) - F, so that both overlap by at most 0.1875 w at F = 0 and sum to F exactly
     (scenarios.ocp.models).
     """
